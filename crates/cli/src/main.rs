@@ -1,0 +1,2 @@
+//! The `robocal` command-line tool.
+fn main() {}

@@ -1,0 +1,249 @@
+//! The TOML model format for DH and modified-DH robots, and robot lookup by name.
+//!
+//! ```toml
+//! name = "indy7"
+//! convention = "modified-dh"     # or "standard-dh"
+//! length_unit = "mm"             # m | mm
+//! angle_unit = "deg"             # rad | deg
+//! tool = { xyz = [0, 0, 101], rpy = [0, 0, 0] }    # optional, flange -> TCP
+//! base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }      # optional, world -> base
+//! flange = { xyz = [0, 0, 0], rpy = [0, 0, 0] }    # optional, last link -> flange
+//!
+//! [[joints]]
+//! name = "joint1"
+//! type = "revolute"              # revolute | prismatic (default revolute)
+//! a = 0.0                        # for modified DH: a_{i-1}
+//! alpha = 0.0                    # for modified DH: alpha_{i-1}
+//! d = 300.0
+//! theta = 0.0                    # offset added to the joint angle
+//! min = -175.0
+//! max = 175.0
+//! velocity = 150.0               # optional, unit/s
+//! ```
+//!
+//! Transforms use the thesis's RPY convention `R = Rz(w) Ry(v) Rx(u)` for `rpy = [u, v, w]`,
+//! in the file's units. Inside, everything is SI.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{KinematicsError, Result};
+use crate::model::{DhConvention, DhJoint, JointKind, JointLimits, Robot};
+use crate::pose::{AngleUnit, LengthUnit, pose_from_xyzrpy};
+
+/// A transform written as position and RPY angles, in the file's units.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// Position.
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// RPY angles `[u, v, w]`, `R = Rz(w) Ry(v) Rx(u)`.
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+/// One joint row of the TOML format.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// Joint name.
+    pub name: String,
+    /// `revolute` or `prismatic`.
+    #[serde(rename = "type", default = "default_kind")]
+    pub kind: JointKind,
+    /// Link length.
+    pub a: f64,
+    /// Link twist.
+    pub alpha: f64,
+    /// Link offset.
+    pub d: f64,
+    /// Joint angle offset.
+    #[serde(default)]
+    pub theta: f64,
+    /// Lower position limit (absent: unlimited).
+    pub min: Option<f64>,
+    /// Upper position limit (absent: unlimited).
+    pub max: Option<f64>,
+    /// Velocity limit, per second.
+    pub velocity: Option<f64>,
+}
+
+fn default_kind() -> JointKind {
+    JointKind::Revolute
+}
+
+/// The whole TOML document.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Robot name.
+    pub name: String,
+    /// `standard-dh` or `modified-dh`.
+    pub convention: DhConvention,
+    /// `m` or `mm`.
+    pub length_unit: String,
+    /// `rad` or `deg`.
+    pub angle_unit: String,
+    /// World from base.
+    pub base: Option<PoseSpec>,
+    /// Flange to TCP.
+    pub tool: Option<PoseSpec>,
+    /// Last link to flange.
+    pub flange: Option<PoseSpec>,
+    /// The joints in chain order.
+    pub joints: Vec<JointSpec>,
+}
+
+impl ModelSpec {
+    /// Parses the TOML text; `path` is only used in error messages.
+    ///
+    /// # Errors
+    /// [`KinematicsError::Parse`] with the line of the error.
+    pub fn parse(text: &str, path: Option<&Path>) -> Result<ModelSpec> {
+        toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|span| text[..span.start.min(text.len())].lines().count().max(1));
+            let message = match line {
+                Some(l) => format!("line {l}: {}", e.message()),
+                None => e.message().to_string(),
+            };
+            KinematicsError::Parse {
+                path: path.map(Path::to_path_buf),
+                line,
+                message,
+            }
+        })
+    }
+
+    /// Converts to a [`Robot`] (SI inside).
+    ///
+    /// # Errors
+    /// Unknown units, non-finite numbers, inconsistent limits.
+    pub fn to_robot(&self) -> Result<Robot> {
+        let length: LengthUnit = self.length_unit.parse()?;
+        let angle: AngleUnit = self.angle_unit.parse()?;
+        let (l, a) = (length.to_si_factor(), angle.to_si_factor());
+        let mut table = Vec::with_capacity(self.joints.len());
+        for (idx, j) in self.joints.iter().enumerate() {
+            let value_factor = match j.kind {
+                JointKind::Revolute => a,
+                JointKind::Prismatic => l,
+            };
+            let lower = j.min.map_or(f64::NEG_INFINITY, |v| v * value_factor);
+            let upper = j.max.map_or(f64::INFINITY, |v| v * value_factor);
+            for (field, v) in [("min", j.min), ("max", j.max), ("velocity", j.velocity)] {
+                if let Some(v) = v {
+                    crate::error::finite(|| format!("joints[{idx}].{field}"), v)?;
+                }
+            }
+            table.push(DhJoint {
+                name: j.name.clone(),
+                kind: j.kind,
+                a: j.a * l,
+                alpha: j.alpha * a,
+                d: j.d * l,
+                theta: j.theta * a,
+                limits: JointLimits {
+                    lower,
+                    upper,
+                    velocity: j.velocity.map(|v| v * value_factor),
+                },
+            });
+        }
+        let to_iso = |p: &PoseSpec| {
+            pose_from_xyzrpy([p.xyz[0] * l, p.xyz[1] * l, p.xyz[2] * l, p.rpy[0] * a, p.rpy[1] * a, p.rpy[2] * a])
+        };
+        let mut robot = Robot::from_dh(self.name.clone(), self.convention, table)?;
+        if let Some(f) = &self.flange {
+            robot = robot.with_flange(to_iso(f))?;
+        }
+        if let Some(b) = &self.base {
+            robot = robot.with_base(to_iso(b))?;
+        }
+        if let Some(t) = &self.tool {
+            robot = robot.with_tool(to_iso(t))?;
+        }
+        Ok(robot)
+    }
+}
+
+/// Parses a DH/MDH model from TOML text.
+///
+/// # Errors
+/// Parse errors with their line, and every model error.
+pub fn robot_from_toml_str(text: &str) -> Result<Robot> {
+    ModelSpec::parse(text, None)?.to_robot()
+}
+
+fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| KinematicsError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// Loads a model file: `.toml` (this crate's DH format) or `.urdf` (root to the only leaf).
+///
+/// # Errors
+/// I/O, parse and model errors, naming the file.
+pub fn robot_from_file(path: &Path) -> Result<Robot> {
+    let text = read(path)?;
+    let attach = |e: KinematicsError| match e {
+        KinematicsError::Parse { line, message, .. } => KinematicsError::Parse {
+            path: Some(path.to_path_buf()),
+            line,
+            message,
+        },
+        other => other,
+    };
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("urdf") | Some("xml") => crate::urdf::robot_from_urdf_str(&text, None, None).map_err(attach),
+        _ => ModelSpec::parse(&text, Some(path))?.to_robot().map_err(attach),
+    }
+}
+
+/// The built-in robots and their TOML sources (the files in `fixtures/robots/`).
+pub const BUILTIN_ROBOTS: [(&str, &str); 4] = [
+    ("indy7", include_str!("../../../fixtures/robots/indy7.toml")),
+    ("ur5e", include_str!("../../../fixtures/robots/ur5e.toml")),
+    ("puma560", include_str!("../../../fixtures/robots/puma560.toml")),
+    ("panda", include_str!("../../../fixtures/robots/panda.toml")),
+];
+
+/// A built-in robot by name (`indy7`, `ur5e`, `puma560`, `panda`).
+///
+/// # Errors
+/// [`KinematicsError::UnknownRobot`].
+pub fn builtin(name: &str) -> Result<Robot> {
+    let (_, text) = BUILTIN_ROBOTS
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(name))
+        .ok_or_else(|| unknown(name))?;
+    robot_from_toml_str(text)
+}
+
+fn unknown(name: &str) -> KinematicsError {
+    KinematicsError::UnknownRobot {
+        name: name.to_string(),
+        builtins: BUILTIN_ROBOTS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+    }
+}
+
+/// Resolves what a user typed where a robot is asked for: a built-in name, or a path to a
+/// `.toml` or `.urdf` model file.
+///
+/// # Errors
+/// [`KinematicsError::UnknownRobot`] when it is neither; file errors otherwise.
+pub fn resolve_robot(name_or_path: &str) -> Result<Robot> {
+    if BUILTIN_ROBOTS.iter().any(|(n, _)| n.eq_ignore_ascii_case(name_or_path)) {
+        return builtin(name_or_path);
+    }
+    let path = PathBuf::from(name_or_path);
+    let is_model = matches!(path.extension().and_then(|e| e.to_str()), Some("toml" | "urdf" | "xml"));
+    if is_model {
+        robot_from_file(&path)
+    } else {
+        Err(unknown(name_or_path))
+    }
+}

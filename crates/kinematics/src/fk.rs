@@ -1,0 +1,222 @@
+//! Forward kinematics and geometric Jacobians.
+//!
+//! The hot loops work on rotation-matrix isometries with the fixed parts of the chain folded
+//! together at model construction, so one FK evaluation is `n` sine/cosine pairs and `n + 1`
+//! 3x4 matrix products, with no heap allocation.
+
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Matrix6xX, Vector3};
+
+use crate::error::{KinematicsError, Result};
+use crate::model::{JointKind, Robot};
+
+/// `t = t * M(value)` for a motion about or along the local `z` axis.
+#[inline(always)]
+fn apply_motion(t: &mut IsometryMatrix3<f64>, kind: JointKind, value: f64) {
+    match kind {
+        JointKind::Revolute => {
+            let (s, c) = value.sin_cos();
+            // R * Rz(value) changes only the first two columns.
+            let r = t.rotation.matrix();
+            let x = r.column(0).into_owned();
+            let y = r.column(1).into_owned();
+            let z = r.column(2).into_owned();
+            let new_x = x * c + y * s;
+            let new_y = y * c - x * s;
+            *t = IsometryMatrix3::from_parts(
+                t.translation,
+                nalgebra::Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[new_x, new_y, z])),
+            );
+        }
+        JointKind::Prismatic => {
+            let z = t.rotation.matrix().column(2).into_owned();
+            t.translation.vector += z * value;
+        }
+    }
+}
+
+/// Converts the hot-loop form back to the public quaternion form.
+#[inline]
+fn to_public(t: &IsometryMatrix3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(t.translation, nalgebra::UnitQuaternion::from_rotation_matrix(&t.rotation))
+}
+
+impl Robot {
+    /// World from flange, as a rotation-matrix isometry (the fastest form).
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn fk_flange_matrix(&self, q: &[f64]) -> Result<IsometryMatrix3<f64>> {
+        self.check_joints(q)?;
+        let mut t = self.fixed[0];
+        for (i, &value) in q.iter().enumerate() {
+            apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
+            t *= self.fixed[i + 1];
+        }
+        Ok(t)
+    }
+
+    /// World from TCP, as a rotation-matrix isometry.
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn fk_matrix(&self, q: &[f64]) -> Result<IsometryMatrix3<f64>> {
+        Ok(self.fk_flange_matrix(q)? * self.tool)
+    }
+
+    /// The TCP pose in the world frame: `world_from_base * base_from_flange(q) * flange_from_tcp`.
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>> {
+        Ok(to_public(&self.fk_matrix(q)?))
+    }
+
+    /// The flange pose in the world frame (no tool).
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn fk_flange(&self, q: &[f64]) -> Result<Isometry3<f64>> {
+        Ok(to_public(&self.fk_flange_matrix(q)?))
+    }
+
+    /// Every link frame in the world frame: `out[i]` is the frame of link `i + 1` (the frame
+    /// that moves with joint `i`, as its DH/URDF convention places it); the flange is `out[n-1]`
+    /// times any flange transform, so the last entry is the flange itself.
+    ///
+    /// # Errors
+    /// Wrong number of joint values, a non-finite value, or `out.len() != n`.
+    pub fn link_frames_into(&self, q: &[f64], out: &mut [Isometry3<f64>]) -> Result<()> {
+        self.check_joints(q)?;
+        if out.len() != q.len() {
+            return Err(KinematicsError::JointCount {
+                expected: q.len(),
+                got: out.len(),
+            });
+        }
+        let joints = self.joints();
+        let mut t = crate::model::to_matrix_iso(&(*self.base() * joints[0].before));
+        for (i, &value) in q.iter().enumerate() {
+            apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
+            let link = t * crate::model::to_matrix_iso(&joints[i].after);
+            out[i] = to_public(&link);
+            if i + 1 < joints.len() {
+                t = link * crate::model::to_matrix_iso(&joints[i + 1].before);
+            }
+        }
+        Ok(())
+    }
+
+    /// Every link frame, allocating the output (see [`Robot::link_frames_into`]).
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn link_frames(&self, q: &[f64]) -> Result<Vec<Isometry3<f64>>> {
+        let mut out = vec![Isometry3::identity(); self.n_joints()];
+        self.link_frames_into(q, &mut out)?;
+        Ok(out)
+    }
+
+    /// TCP pose and the geometric Jacobian at the TCP, both in the world frame, in one pass.
+    ///
+    /// Column `i` is `[z_i x (p_tcp - p_i); z_i]` for a revolute joint and `[z_i; 0]` for a
+    /// prismatic one, where `z_i` and `p_i` are the world axis and origin of joint `i`. Rows
+    /// are `[v; omega]` (linear velocity first), in m/rad or m/m.
+    ///
+    /// `jacobian` is resized to `6 x n` only when it has another shape, so a reused buffer makes
+    /// the call allocation-free.
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn fk_jacobian_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Result<IsometryMatrix3<f64>> {
+        self.check_joints(q)?;
+        let n = q.len();
+        if jacobian.ncols() != n {
+            *jacobian = Matrix6xX::zeros(n);
+        }
+        let mut t = self.fixed[0];
+        for (i, &value) in q.iter().enumerate() {
+            // Joint axis and origin (before the motion; neither changes under it, except the
+            // origin of a prismatic joint, whose column does not use it).
+            let z = t.rotation.matrix().column(2).into_owned();
+            let p = t.translation.vector;
+            let mut col = jacobian.column_mut(i);
+            col.fixed_rows_mut::<3>(0).copy_from(&p);
+            col.fixed_rows_mut::<3>(3).copy_from(&z);
+            apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
+            t *= self.fixed[i + 1];
+        }
+        let tcp = t * self.tool;
+        let p_tcp = tcp.translation.vector;
+        for i in 0..n {
+            let mut col = jacobian.column_mut(i);
+            let p: Vector3<f64> = col.fixed_rows::<3>(0).into_owned();
+            let z: Vector3<f64> = col.fixed_rows::<3>(3).into_owned();
+            match self.kinds[i] {
+                JointKind::Revolute => {
+                    col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(p_tcp - p)));
+                }
+                JointKind::Prismatic => {
+                    col.fixed_rows_mut::<3>(0).copy_from(&z);
+                    col.fixed_rows_mut::<3>(3).fill(0.0);
+                }
+            }
+        }
+        Ok(tcp)
+    }
+
+    /// The geometric Jacobian at the TCP in the world frame (allocating; see
+    /// [`Robot::fk_jacobian_into`] for the buffer-reusing form).
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn jacobian(&self, q: &[f64]) -> Result<Matrix6xX<f64>> {
+        let mut j = Matrix6xX::zeros(q.len());
+        self.fk_jacobian_into(q, &mut j)?;
+        Ok(j)
+    }
+
+    /// The geometric Jacobian at the TCP expressed in the TCP (tool) frame:
+    /// `J_tool = blockdiag(R^T, R^T) J_world` with `R` the TCP orientation.
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn jacobian_tool_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Result<IsometryMatrix3<f64>> {
+        let tcp = self.fk_jacobian_into(q, jacobian)?;
+        let rt = tcp.rotation.matrix().transpose();
+        for mut col in jacobian.column_iter_mut() {
+            let v = rt * col.fixed_rows::<3>(0);
+            let w = rt * col.fixed_rows::<3>(3);
+            col.fixed_rows_mut::<3>(0).copy_from(&v);
+            col.fixed_rows_mut::<3>(3).copy_from(&w);
+        }
+        Ok(tcp)
+    }
+
+    /// The geometric Jacobian in the tool frame (allocating).
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn jacobian_tool(&self, q: &[f64]) -> Result<Matrix6xX<f64>> {
+        let mut j = Matrix6xX::zeros(q.len());
+        self.jacobian_tool_into(q, &mut j)?;
+        Ok(j)
+    }
+
+    /// The analytic Jacobian for the thesis's pose vector `[x, y, z, u, v, w]` with
+    /// `R = Rz(w) Ry(v) Rx(u)`: `J_a = blockdiag(I, E(u, v, w)^-1) J`, where
+    /// `omega = E d[u, v, w]/dt`. Returns the TCP pose as well.
+    ///
+    /// # Errors
+    /// [`KinematicsError::RepresentationSingularity`] when `|cos v| < 1e-9` (pitch at
+    /// +-90 deg, where `E` is singular); otherwise as [`Robot::fk_jacobian_into`].
+    pub fn analytic_jacobian_rpy_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Result<IsometryMatrix3<f64>> {
+        let tcp = self.fk_jacobian_into(q, jacobian)?;
+        let rpy = crate::pose::rpy_from_matrix(tcp.rotation.matrix());
+        let e_inv = crate::pose::rpy_rate_from_angular_velocity(rpy)?;
+        for mut col in jacobian.column_iter_mut() {
+            let w = e_inv * col.fixed_rows::<3>(3);
+            col.fixed_rows_mut::<3>(3).copy_from(&w);
+        }
+        Ok(tcp)
+    }
+}
