@@ -1,2 +1,43 @@
-//! The `robocal` command-line tool.
-fn main() {}
+//! The `robocal` command-line tool: thin glue over the library crates, so that a robot
+//! programmer can use them with CSV files and a terminal.
+//!
+//! Each subcommand lives in its own module under `cmd/` with an `Args` struct (clap derive)
+//! and a `run(args) -> anyhow::Result<ExitCode>` function.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+mod common;
+
+/// Robot kinematics and adaptive robot-program calibration.
+#[derive(Debug, Parser)]
+#[command(name = "robocal", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Forward kinematics: the TCP pose for a joint vector.
+    Fk(cmd::fk::Args),
+    /// Manipulability measures for a joint vector.
+    Manip(cmd::manip::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Fk(args) => cmd::fk::run(args),
+        Command::Manip(args) => cmd::manip::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -103,7 +103,9 @@ impl ModelSpec {
     /// [`KinematicsError::Parse`] with the line of the error.
     pub fn parse(text: &str, path: Option<&Path>) -> Result<ModelSpec> {
         toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|span| text[..span.start.min(text.len())].lines().count().max(1));
+            let line = e
+                .span()
+                .map(|span| text[..span.start.min(text.len())].lines().count().max(1));
             let message = match line {
                 Some(l) => format!("line {l}: {}", e.message()),
                 None => e.message().to_string(),
@@ -152,7 +154,14 @@ impl ModelSpec {
             });
         }
         let to_iso = |p: &PoseSpec| {
-            pose_from_xyzrpy([p.xyz[0] * l, p.xyz[1] * l, p.xyz[2] * l, p.rpy[0] * a, p.rpy[1] * a, p.rpy[2] * a])
+            pose_from_xyzrpy([
+                p.xyz[0] * l,
+                p.xyz[1] * l,
+                p.xyz[2] * l,
+                p.rpy[0] * a,
+                p.rpy[1] * a,
+                p.rpy[2] * a,
+            ])
         };
         let mut robot = Robot::from_dh(self.name.clone(), self.convention, table)?;
         if let Some(f) = &self.flange {
@@ -198,8 +207,12 @@ pub fn robot_from_file(path: &Path) -> Result<Robot> {
         other => other,
     };
     match path.extension().and_then(|e| e.to_str()) {
-        Some("urdf") | Some("xml") => crate::urdf::robot_from_urdf_str(&text, None, None).map_err(attach),
-        _ => ModelSpec::parse(&text, Some(path))?.to_robot().map_err(attach),
+        Some("urdf") | Some("xml") => {
+            crate::urdf::robot_from_urdf_str(&text, None, None).map_err(attach)
+        }
+        _ => ModelSpec::parse(&text, Some(path))?
+            .to_robot()
+            .map_err(attach),
     }
 }
 
@@ -207,7 +220,10 @@ pub fn robot_from_file(path: &Path) -> Result<Robot> {
 pub const BUILTIN_ROBOTS: [(&str, &str); 4] = [
     ("indy7", include_str!("../../../fixtures/robots/indy7.toml")),
     ("ur5e", include_str!("../../../fixtures/robots/ur5e.toml")),
-    ("puma560", include_str!("../../../fixtures/robots/puma560.toml")),
+    (
+        "puma560",
+        include_str!("../../../fixtures/robots/puma560.toml"),
+    ),
     ("panda", include_str!("../../../fixtures/robots/panda.toml")),
 ];
 
@@ -226,7 +242,11 @@ pub fn builtin(name: &str) -> Result<Robot> {
 fn unknown(name: &str) -> KinematicsError {
     KinematicsError::UnknownRobot {
         name: name.to_string(),
-        builtins: BUILTIN_ROBOTS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+        builtins: BUILTIN_ROBOTS
+            .iter()
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", "),
     }
 }
 
@@ -236,11 +256,17 @@ fn unknown(name: &str) -> KinematicsError {
 /// # Errors
 /// [`KinematicsError::UnknownRobot`] when it is neither; file errors otherwise.
 pub fn resolve_robot(name_or_path: &str) -> Result<Robot> {
-    if BUILTIN_ROBOTS.iter().any(|(n, _)| n.eq_ignore_ascii_case(name_or_path)) {
+    if BUILTIN_ROBOTS
+        .iter()
+        .any(|(n, _)| n.eq_ignore_ascii_case(name_or_path))
+    {
         return builtin(name_or_path);
     }
     let path = PathBuf::from(name_or_path);
-    let is_model = matches!(path.extension().and_then(|e| e.to_str()), Some("toml" | "urdf" | "xml"));
+    let is_model = matches!(
+        path.extension().and_then(|e| e.to_str()),
+        Some("toml" | "urdf" | "xml")
+    );
     if is_model {
         robot_from_file(&path)
     } else {

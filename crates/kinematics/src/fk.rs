@@ -24,7 +24,9 @@ fn apply_motion(t: &mut IsometryMatrix3<f64>, kind: JointKind, value: f64) {
             let new_y = y * c - x * s;
             *t = IsometryMatrix3::from_parts(
                 t.translation,
-                nalgebra::Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[new_x, new_y, z])),
+                nalgebra::Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+                    new_x, new_y, z,
+                ])),
             );
         }
         JointKind::Prismatic => {
@@ -37,7 +39,10 @@ fn apply_motion(t: &mut IsometryMatrix3<f64>, kind: JointKind, value: f64) {
 /// Converts the hot-loop form back to the public quaternion form.
 #[inline]
 fn to_public(t: &IsometryMatrix3<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts(t.translation, nalgebra::UnitQuaternion::from_rotation_matrix(&t.rotation))
+    Isometry3::from_parts(
+        t.translation,
+        nalgebra::UnitQuaternion::from_rotation_matrix(&t.rotation),
+    )
 }
 
 impl Robot {
@@ -127,7 +132,11 @@ impl Robot {
     ///
     /// # Errors
     /// Wrong number of joint values or a non-finite value.
-    pub fn fk_jacobian_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Result<IsometryMatrix3<f64>> {
+    pub fn fk_jacobian_into(
+        &self,
+        q: &[f64],
+        jacobian: &mut Matrix6xX<f64>,
+    ) -> Result<IsometryMatrix3<f64>> {
         self.check_joints(q)?;
         let n = q.len();
         if jacobian.ncols() != n {
@@ -180,7 +189,11 @@ impl Robot {
     ///
     /// # Errors
     /// Wrong number of joint values or a non-finite value.
-    pub fn jacobian_tool_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Result<IsometryMatrix3<f64>> {
+    pub fn jacobian_tool_into(
+        &self,
+        q: &[f64],
+        jacobian: &mut Matrix6xX<f64>,
+    ) -> Result<IsometryMatrix3<f64>> {
         let tcp = self.fk_jacobian_into(q, jacobian)?;
         let rt = tcp.rotation.matrix().transpose();
         for mut col in jacobian.column_iter_mut() {
@@ -209,7 +222,11 @@ impl Robot {
     /// # Errors
     /// [`KinematicsError::RepresentationSingularity`] when `|cos v| < 1e-9` (pitch at
     /// +-90 deg, where `E` is singular); otherwise as [`Robot::fk_jacobian_into`].
-    pub fn analytic_jacobian_rpy_into(&self, q: &[f64], jacobian: &mut Matrix6xX<f64>) -> Result<IsometryMatrix3<f64>> {
+    pub fn analytic_jacobian_rpy_into(
+        &self,
+        q: &[f64],
+        jacobian: &mut Matrix6xX<f64>,
+    ) -> Result<IsometryMatrix3<f64>> {
         let tcp = self.fk_jacobian_into(q, jacobian)?;
         let rpy = crate::pose::rpy_from_matrix(tcp.rotation.matrix());
         let e_inv = crate::pose::rpy_rate_from_angular_velocity(rpy)?;

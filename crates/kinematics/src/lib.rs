@@ -32,7 +32,10 @@ pub mod pose;
 mod urdf;
 
 pub use error::{KinematicsError, Result};
-pub use file::{BUILTIN_ROBOTS, JointSpec, ModelSpec, PoseSpec, builtin, resolve_robot, robot_from_file, robot_from_toml_str};
+pub use file::{
+    BUILTIN_ROBOTS, JointSpec, ModelSpec, PoseSpec, builtin, resolve_robot, robot_from_file,
+    robot_from_toml_str,
+};
 pub use manip::{JacobianSvd, Manipulability, jacobian_svd, jjt, yoshikawa};
 pub use model::{ChainJoint, DhConvention, DhJoint, JointKind, JointLimits, ModelSource, Robot};
 pub use urdf::{robot_from_urdf, robot_from_urdf_str};

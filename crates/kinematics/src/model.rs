@@ -199,7 +199,11 @@ impl Robot {
         Robot::build(name.into(), ModelSource::Chain, joints)
     }
 
-    pub(crate) fn build(name: String, source: ModelSource, joints: Vec<ChainJoint>) -> Result<Robot> {
+    pub(crate) fn build(
+        name: String,
+        source: ModelSource,
+        joints: Vec<ChainJoint>,
+    ) -> Result<Robot> {
         if joints.is_empty() {
             return Err(KinematicsError::InvalidModel {
                 field: "joints".into(),
@@ -256,10 +260,19 @@ impl Robot {
     /// assert!((tip.translation.x - 1.5).abs() < 1e-12);
     /// # Ok::<(), robocal_kinematics::KinematicsError>(())
     /// ```
-    pub fn from_dh(name: impl Into<String>, convention: DhConvention, table: Vec<DhJoint>) -> Result<Robot> {
+    pub fn from_dh(
+        name: impl Into<String>,
+        convention: DhConvention,
+        table: Vec<DhJoint>,
+    ) -> Result<Robot> {
         let mut joints = Vec::with_capacity(table.len());
         for (idx, row) in table.into_iter().enumerate() {
-            for (field, value) in [("a", row.a), ("alpha", row.alpha), ("d", row.d), ("theta", row.theta)] {
+            for (field, value) in [
+                ("a", row.a),
+                ("alpha", row.alpha),
+                ("d", row.d),
+                ("theta", row.theta),
+            ] {
                 finite(|| format!("joints[{idx}].{field}"), value)?;
             }
             let rx = Isometry3::rotation(Vector3::x() * row.alpha);
@@ -268,8 +281,12 @@ impl Robot {
             let tz = Isometry3::translation(0.0, 0.0, row.d);
             let (before, after, offset) = match (convention, row.kind) {
                 (DhConvention::ModifiedDh, JointKind::Revolute) => (rx * tx, tz, row.theta),
-                (DhConvention::ModifiedDh, JointKind::Prismatic) => (rx * tx * rz, Isometry3::identity(), row.d),
-                (DhConvention::StandardDh, JointKind::Revolute) => (Isometry3::identity(), tz * tx * rx, row.theta),
+                (DhConvention::ModifiedDh, JointKind::Prismatic) => {
+                    (rx * tx * rz, Isometry3::identity(), row.d)
+                }
+                (DhConvention::StandardDh, JointKind::Revolute) => {
+                    (Isometry3::identity(), tz * tx * rx, row.theta)
+                }
                 (DhConvention::StandardDh, JointKind::Prismatic) => (rz, tx * rx, row.d),
             };
             joints.push(ChainJoint {
@@ -287,9 +304,13 @@ impl Robot {
     fn refold(&mut self) {
         let n = self.joints.len();
         let mut fixed = Vec::with_capacity(n + 1);
-        fixed.push(to_matrix_iso(&(self.world_from_base * self.joints[0].before)));
+        fixed.push(to_matrix_iso(
+            &(self.world_from_base * self.joints[0].before),
+        ));
         for i in 1..n {
-            fixed.push(to_matrix_iso(&(self.joints[i - 1].after * self.joints[i].before)));
+            fixed.push(to_matrix_iso(
+                &(self.joints[i - 1].after * self.joints[i].before),
+            ));
         }
         fixed.push(to_matrix_iso(&self.joints[n - 1].after));
         self.fixed = fixed;
@@ -387,7 +408,12 @@ impl Robot {
 
     /// True when every joint value lies within its limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
-        q.len() == self.joints.len() && self.joints.iter().zip(q).all(|(j, v)| j.limits.contains(*v))
+        q.len() == self.joints.len()
+            && self
+                .joints
+                .iter()
+                .zip(q)
+                .all(|(j, v)| j.limits.contains(*v))
     }
 
     /// Clamps `q` into the joint limits in place.

@@ -98,7 +98,10 @@ pub fn rpy_rate_from_angular_velocity(rpy: [f64; 3]) -> Result<Matrix3<f64>> {
     let (sw, cw) = w.sin_cos();
     if cv.abs() < 1e-9 {
         return Err(KinematicsError::RepresentationSingularity {
-            reason: format!("RPY rates are undefined at pitch {:.6} deg (gimbal lock)", v.to_degrees()),
+            reason: format!(
+                "RPY rates are undefined at pitch {:.6} deg (gimbal lock)",
+                v.to_degrees()
+            ),
         });
     }
     Ok(Matrix3::new(
@@ -117,7 +120,10 @@ pub fn rpy_rate_from_angular_velocity(rpy: [f64; 3]) -> Result<Matrix3<f64>> {
 /// The pose `[x, y, z, u, v, w]` (SI, thesis RPY) as an isometry.
 pub fn pose_from_xyzrpy(p: [f64; 6]) -> Isometry3<f64> {
     let r = Rotation3::from_matrix_unchecked(matrix_from_rpy([p[3], p[4], p[5]]));
-    Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), UnitQuaternion::from_rotation_matrix(&r))
+    Isometry3::from_parts(
+        Translation3::new(p[0], p[1], p[2]),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
 }
 
 /// The isometry as `[x, y, z, u, v, w]` (SI, thesis RPY).
@@ -135,7 +141,11 @@ pub fn pose_from_vector(convention: PoseConvention, values: &[f64]) -> Result<Is
     if values.len() != convention.len() {
         return Err(KinematicsError::InvalidModel {
             field: "pose".into(),
-            reason: format!("{convention:?} pose needs {} numbers, got {}", convention.len(), values.len()),
+            reason: format!(
+                "{convention:?} pose needs {} numbers, got {}",
+                convention.len(),
+                values.len()
+            ),
         });
     }
     for (i, v) in values.iter().enumerate() {
@@ -143,9 +153,15 @@ pub fn pose_from_vector(convention: PoseConvention, values: &[f64]) -> Result<Is
     }
     let t = Translation3::new(values[0], values[1], values[2]);
     let rotation = match convention {
-        PoseConvention::Rpy => return Ok(pose_from_xyzrpy([values[0], values[1], values[2], values[3], values[4], values[5]])),
+        PoseConvention::Rpy => {
+            return Ok(pose_from_xyzrpy([
+                values[0], values[1], values[2], values[3], values[4], values[5],
+            ]));
+        }
         PoseConvention::KukaAbc => {
-            return Ok(pose_from_xyzrpy([values[0], values[1], values[2], values[5], values[4], values[3]]));
+            return Ok(pose_from_xyzrpy([
+                values[0], values[1], values[2], values[5], values[4], values[3],
+            ]));
         }
         PoseConvention::Quaternion => {
             let q = Quaternion::new(values[3], values[4], values[5], values[6]);
@@ -157,7 +173,9 @@ pub fn pose_from_vector(convention: PoseConvention, values: &[f64]) -> Result<Is
             }
             UnitQuaternion::from_quaternion(q)
         }
-        PoseConvention::RotationVector => UnitQuaternion::from_scaled_axis(Vector3::new(values[3], values[4], values[5])),
+        PoseConvention::RotationVector => {
+            UnitQuaternion::from_scaled_axis(Vector3::new(values[3], values[4], values[5]))
+        }
     };
     Ok(Isometry3::from_parts(t, rotation))
 }
@@ -297,7 +315,11 @@ impl Units {
 
     fn scale_pose(self, convention: PoseConvention, values: &[f64], inverse: bool) -> Vec<f64> {
         let l = self.length.to_si_factor();
-        let a = if convention.has_angles() { self.angle.to_si_factor() } else { 1.0 };
+        let a = if convention.has_angles() {
+            self.angle.to_si_factor()
+        } else {
+            1.0
+        };
         values
             .iter()
             .enumerate()

@@ -13,7 +13,14 @@ use crate::model::{ChainJoint, JointKind, JointLimits, ModelSource, Robot};
 use crate::pose::pose_from_xyzrpy;
 
 fn origin(pose: &urdf_rs::Pose) -> Isometry3<f64> {
-    pose_from_xyzrpy([pose.xyz[0], pose.xyz[1], pose.xyz[2], pose.rpy[0], pose.rpy[1], pose.rpy[2]])
+    pose_from_xyzrpy([
+        pose.xyz[0],
+        pose.xyz[1],
+        pose.xyz[2],
+        pose.rpy[0],
+        pose.rpy[1],
+        pose.rpy[2],
+    ])
 }
 
 /// Parses a URDF document and builds the chain from `base_link` to `tip_link`; `None` takes
@@ -22,7 +29,11 @@ fn origin(pose: &urdf_rs::Pose) -> Isometry3<f64> {
 /// # Errors
 /// [`KinematicsError::Parse`] for malformed XML, [`KinematicsError::UnknownLink`],
 /// [`KinematicsError::UnsupportedChain`] for branches, loops, mimic or unsupported joints.
-pub fn robot_from_urdf_str(text: &str, base_link: Option<&str>, tip_link: Option<&str>) -> Result<Robot> {
+pub fn robot_from_urdf_str(
+    text: &str,
+    base_link: Option<&str>,
+    tip_link: Option<&str>,
+) -> Result<Robot> {
     let urdf = urdf_rs::read_from_string(text).map_err(|e| KinematicsError::Parse {
         path: None,
         line: None,
@@ -35,7 +46,11 @@ pub fn robot_from_urdf_str(text: &str, base_link: Option<&str>, tip_link: Option
 ///
 /// # Errors
 /// As [`robot_from_urdf_str`].
-pub fn robot_from_urdf(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link: Option<&str>) -> Result<Robot> {
+pub fn robot_from_urdf(
+    urdf: &urdf_rs::Robot,
+    base_link: Option<&str>,
+    tip_link: Option<&str>,
+) -> Result<Robot> {
     let links: Vec<&str> = urdf.links.iter().map(|l| l.name.as_str()).collect();
     let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
     for joint in &urdf.joints {
@@ -55,7 +70,11 @@ pub fn robot_from_urdf(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link:
             });
         }
     }
-    let roots: Vec<&str> = links.iter().copied().filter(|l| !parent_joint.contains_key(l)).collect();
+    let roots: Vec<&str> = links
+        .iter()
+        .copied()
+        .filter(|l| !parent_joint.contains_key(l))
+        .collect();
     let leaves: Vec<&str> = links
         .iter()
         .copied()
@@ -64,7 +83,9 @@ pub fn robot_from_urdf(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link:
     let base = match base_link {
         Some(b) => {
             if !links.contains(&b) {
-                return Err(KinematicsError::UnknownLink { name: b.to_string() });
+                return Err(KinematicsError::UnknownLink {
+                    name: b.to_string(),
+                });
             }
             b
         }
@@ -73,7 +94,11 @@ pub fn robot_from_urdf(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link:
             _ => {
                 return Err(KinematicsError::InvalidModel {
                     field: "URDF".into(),
-                    reason: format!("expected one root link, found {}: {}", roots.len(), roots.join(", ")),
+                    reason: format!(
+                        "expected one root link, found {}: {}",
+                        roots.len(),
+                        roots.join(", ")
+                    ),
                 });
             }
         },
@@ -81,7 +106,9 @@ pub fn robot_from_urdf(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link:
     let tip = match tip_link {
         Some(t) => {
             if !links.contains(&t) {
-                return Err(KinematicsError::UnknownLink { name: t.to_string() });
+                return Err(KinematicsError::UnknownLink {
+                    name: t.to_string(),
+                });
             }
             t
         }
@@ -129,18 +156,26 @@ pub fn robot_from_urdf(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link:
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
             urdf_rs::JointType::Prismatic => JointKind::Prismatic,
             ref other => {
-                return Err(chain_error(format!("joint '{}' has unsupported type {other:?}", joint.name)));
+                return Err(chain_error(format!(
+                    "joint '{}' has unsupported type {other:?}",
+                    joint.name
+                )));
             }
         };
         if joint.mimic.is_some() {
-            return Err(chain_error(format!("joint '{}' is a mimic joint, which is not supported", joint.name)));
+            return Err(chain_error(format!(
+                "joint '{}' is a mimic joint, which is not supported",
+                joint.name
+            )));
         }
         let axis = Vector3::new(joint.axis.xyz[0], joint.axis.xyz[1], joint.axis.xyz[2]);
         let axis = Unit::try_new(axis, 1e-12)
             .ok_or_else(|| chain_error(format!("joint '{}' has a zero axis", joint.name)))?;
         // Rotate the joint frame so that its z axis is the URDF axis; undo it afterwards.
         let align = UnitQuaternion::rotation_between_axis(&Vector3::z_axis(), &axis)
-            .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI));
+            .unwrap_or_else(|| {
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+            });
         let align = Isometry3::from_parts(Translation3::identity(), align);
         let limits = if joint.joint_type == urdf_rs::JointType::Continuous {
             JointLimits::UNLIMITED
@@ -166,7 +201,11 @@ pub fn robot_from_urdf(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link:
         Some(last) => last.after *= pending,
         None => return Err(chain_error("no movable joint between the links".into())),
     }
-    let name = if urdf.name.is_empty() { "urdf".to_string() } else { urdf.name.clone() };
+    let name = if urdf.name.is_empty() {
+        "urdf".to_string()
+    } else {
+        urdf.name.clone()
+    };
     Robot::build(
         name,
         ModelSource::Urdf {

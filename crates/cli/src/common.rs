@@ -1,0 +1,90 @@
+//! Argument parsing shared by the subcommands: robots, joint lists, units, poses.
+
+use anyhow::{Context, Result, bail};
+use robocal_kinematics::{
+    Robot,
+    nalgebra::Isometry3,
+    pose::{AngleUnit, LengthUnit, pose_from_xyzrpy},
+    resolve_robot,
+};
+
+/// A built-in name (`indy7`, `ur5e`, `puma560`, `panda`) or a `.toml` / `.urdf` file.
+pub fn load_robot(spec: &str) -> Result<Robot> {
+    resolve_robot(spec).with_context(|| format!("loading robot '{spec}'"))
+}
+
+/// Parses `a,b,c` into numbers, naming the argument and the position of a bad entry.
+pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .enumerate()
+        .map(|(i, s)| {
+            let s = s.trim();
+            let v: f64 = s
+                .parse()
+                .with_context(|| format!("{arg}: entry {} ('{s}') is not a number", i + 1))?;
+            if !v.is_finite() {
+                bail!("{arg}: entry {} is not finite", i + 1);
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+/// Joint values in the given unit converted to SI (rad for revolute, m for prismatic joints;
+/// prismatic values follow `length_unit`).
+pub fn joints_to_si(
+    robot: &Robot,
+    values: &[f64],
+    angle: AngleUnit,
+    length: LengthUnit,
+) -> Result<Vec<f64>> {
+    if values.len() != robot.n_joints() {
+        bail!(
+            "--joints: robot '{}' has {} joints, got {} values",
+            robot.name(),
+            robot.n_joints(),
+            values.len()
+        );
+    }
+    Ok(robot
+        .joints()
+        .iter()
+        .zip(values)
+        .map(|(j, v)| match j.kind {
+            robocal_kinematics::JointKind::Revolute => v * angle.to_si_factor(),
+            robocal_kinematics::JointKind::Prismatic => v * length.to_si_factor(),
+        })
+        .collect())
+}
+
+/// `x,y,z,u,v,w` in the given units (thesis RPY) to an isometry.
+pub fn parse_pose(
+    arg: &str,
+    text: &str,
+    length: LengthUnit,
+    angle: AngleUnit,
+) -> Result<Isometry3<f64>> {
+    let v = parse_list(arg, text)?;
+    if v.len() != 6 {
+        bail!("{arg}: expected 6 numbers x,y,z,u,v,w, got {}", v.len());
+    }
+    let (l, a) = (length.to_si_factor(), angle.to_si_factor());
+    Ok(pose_from_xyzrpy([
+        v[0] * l,
+        v[1] * l,
+        v[2] * l,
+        v[3] * a,
+        v[4] * a,
+        v[5] * a,
+    ]))
+}
+
+/// Parses a length unit flag.
+pub fn length_unit(text: &str) -> Result<LengthUnit> {
+    Ok(text.parse()?)
+}
+
+/// Parses an angle unit flag.
+pub fn angle_unit(text: &str) -> Result<AngleUnit> {
+    Ok(text.parse()?)
+}
