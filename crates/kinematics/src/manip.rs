@@ -25,8 +25,8 @@ macro_rules! svd_fixed {
         let mut pairs: [(f64, Vector6<f64>); 6] = [(0.0, Vector6::zeros()); 6];
         let count = svd.singular_values.len();
         if let Some(u) = svd.u {
-            for k in 0..count {
-                pairs[k] = (svd.singular_values[k], u.column(k).into_owned());
+            for (k, pair) in pairs.iter_mut().enumerate().take(count) {
+                *pair = (svd.singular_values[k], u.column(k).into_owned());
             }
         }
         (pairs, count)
@@ -49,8 +49,8 @@ pub fn jacobian_svd(j: &Matrix6xX<f64>) -> JacobianSvd {
             let mut pairs: [(f64, Vector6<f64>); 6] = [(0.0, Vector6::zeros()); 6];
             let count = svd.singular_values.len().min(6);
             if let Some(u) = svd.u {
-                for k in 0..count {
-                    pairs[k] = (svd.singular_values[k], u.column(k).into_owned());
+                for (k, pair) in pairs.iter_mut().enumerate().take(count) {
+                    *pair = (svd.singular_values[k], u.column(k).into_owned());
                 }
             }
             (pairs, count)

@@ -75,13 +75,13 @@ impl JointLimits {
                 reason: format!("min {} > max {}", self.lower, self.upper),
             });
         }
-        if let Some(v) = self.velocity {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(KinematicsError::InvalidLimit {
-                    joint: joint.to_string(),
-                    reason: format!("velocity limit must be positive and finite, got {v}"),
-                });
-            }
+        if let Some(v) = self.velocity
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(KinematicsError::InvalidLimit {
+                joint: joint.to_string(),
+                reason: format!("velocity limit must be positive and finite, got {v}"),
+            });
         }
         Ok(())
     }

@@ -35,6 +35,7 @@ pub enum PoseConvention {
 
 impl PoseConvention {
     /// How many numbers a pose vector of this convention has (6 or 7).
+    #[allow(clippy::len_without_is_empty)] // a convention is never empty
     pub fn len(self) -> usize {
         match self {
             PoseConvention::Quaternion => 7,
@@ -70,14 +71,20 @@ pub fn matrix_from_rpy(rpy: [f64; 3]) -> Matrix3<f64> {
 /// `[u, v, w]` with `R = Rz(w) Ry(v) Rx(u)`, `v` in `[-pi/2, pi/2]`, `u, w` in `(-pi, pi]`.
 ///
 /// The pitch comes from `atan2(-r20, hypot(r00, r10))`, which keeps full precision near
-/// +-90 deg where `asin(-r20)` would not. The yaw is `atan2(r10, r00)` (0 at exact gimbal
-/// lock), and the roll is then read off `Rx(u) = (Rz(w) Ry(v))^T R`, so that whatever
+/// +-90 deg where `asin(-r20)` would not. The yaw is `atan2(r10, r00)` (0 when
+/// `hypot(r00, r10) < 1e-15`, i.e. at gimbal lock), and the roll is then read off `Rx(u) = (Rz(w) Ry(v))^T R`, so that whatever
 /// rounding the yaw carries near gimbal lock is absorbed by the roll and the angles rebuild
 /// `R` to machine precision there too.
 pub fn rpy_from_matrix(r: &Matrix3<f64>) -> [f64; 3] {
     let cv = r[(0, 0)].hypot(r[(1, 0)]);
     let v = (-r[(2, 0)]).atan2(cv);
-    let w = r[(1, 0)].atan2(r[(0, 0)]);
+    // At gimbal lock r00 and r10 are rounding noise: any yaw works (the roll absorbs it), so
+    // take the canonical 0 rather than the angle of the noise.
+    let w = if cv < 1e-15 {
+        0.0
+    } else {
+        r[(1, 0)].atan2(r[(0, 0)])
+    };
     let (sv, cv) = v.sin_cos();
     let (sw, cw) = w.sin_cos();
     // Row 2 of Ry(v)^T Rz(w)^T is [sv cw, sv sw, cv]; M21 = sin u, M22 = cos u.
