@@ -1,2 +1,82 @@
-//! Project chores: `cargo xtask reproduce-thesis`.
-fn main() {}
+//! `cargo xtask`: project chores. `cargo xtask reproduce-thesis [--bless] [--out DIR]`
+//! recomputes the thesis's tables, writes `report.json` and `report.md`, prints one line per
+//! scenario and exits non-zero only when the result differs from the golden baseline.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use xtask::golden::{self, Golden};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "robocal project chores")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Recompute every thesis table and compare with the printed values and the golden baseline.
+    ReproduceThesis(ReproduceArgs),
+}
+
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// Rewrite the golden baseline fixtures/golden/reproduce-thesis.json from this run.
+    #[arg(long)]
+    bless: bool,
+    /// Output directory (default: <workspace>/target/reproduce-thesis).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+fn reproduce_thesis(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
+    let ctx = xtask::Context::for_workspace();
+    let report = xtask::run_all(&ctx)?;
+    let out_dir = args
+        .out
+        .unwrap_or_else(|| ctx.root().join("target").join("reproduce-thesis"));
+    xtask::write_report(&report, &out_dir)?;
+    for scenario in &report.scenarios {
+        println!("{}", scenario.summary_line());
+    }
+    println!("report: {}", out_dir.join("report.md").display());
+    let golden_path = golden::golden_path(ctx.root());
+    if args.bless {
+        xtask::write_atomic(&golden_path, &Golden::from_report(&report).to_json()?)?;
+        println!("blessed: {}", golden_path.display());
+        return Ok(ExitCode::SUCCESS);
+    }
+    let baseline = Golden::read(&golden_path)?;
+    let differences = golden::compare(&report, &baseline);
+    if differences.is_empty() {
+        println!("golden: matches {}", golden_path.display());
+        Ok(ExitCode::SUCCESS)
+    } else {
+        println!(
+            "golden: {} difference(s) from {}:",
+            differences.len(),
+            golden_path.display()
+        );
+        for d in &differences {
+            println!("  {d}");
+        }
+        println!("run `cargo xtask reproduce-thesis --bless` if the change is intended");
+        Ok(ExitCode::FAILURE)
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::ReproduceThesis(args) => reproduce_thesis(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,96 @@
+//! Project chores for the robocal workspace, above all `cargo xtask reproduce-thesis`: every
+//! table and figure of the thesis with numbers is recomputed by a *scenario* and compared
+//! with the printed values.
+//!
+//! - [`report`]: the report types (`report.json`) and the one status rule.
+//! - [`tolerances`]: one tolerance per quantity, justified by the printed precision.
+//! - [`context`]: the [`Context`] scenarios run in, with loaders for `fixtures/thesis/*.csv`.
+//! - [`scenarios`]: the registry, in thesis order; one module per scenario.
+//! - [`golden`]: the committed baseline and the comparison that decides the exit code.
+//!
+//! ```no_run
+//! let ctx = xtask::Context::for_workspace();
+//! let report = xtask::run_all(&ctx)?;
+//! let golden = xtask::golden::Golden::read(&xtask::golden::golden_path(ctx.root()))?;
+//! assert!(xtask::golden::compare(&report, &golden).is_empty());
+//! # Ok::<(), anyhow::Error>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod context;
+pub mod golden;
+pub mod report;
+pub mod scenarios;
+pub mod tolerances;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+
+pub use context::Context;
+pub use report::{Quantity, Report, Row, Scenario, Status};
+
+/// The workspace root, fixed at compile time from this package's manifest directory, so that
+/// `cargo xtask` works from any working directory.
+pub fn workspace_root() -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .parent()
+        .map_or_else(|| manifest.to_path_buf(), Path::to_path_buf)
+}
+
+/// Runs every registered scenario in order.
+///
+/// # Errors
+/// The first scenario that fails to run (missing fixture, model error, ...), naming it.
+pub fn run_all(ctx: &Context) -> anyhow::Result<Report> {
+    let mut report = Report::default();
+    for (id, run) in scenarios::all() {
+        let scenario = run(ctx).with_context(|| format!("scenario {id} failed"))?;
+        anyhow::ensure!(
+            scenario.id == id,
+            "scenario registered as {id:?} reports id {:?}",
+            scenario.id
+        );
+        report.scenarios.push(scenario);
+    }
+    Ok(report)
+}
+
+/// Writes `contents` to `path` completely or not at all: a temporary file in the same
+/// directory, then a rename.
+///
+/// # Errors
+/// The directory cannot be created or the file cannot be written.
+pub fn write_atomic(path: &Path, contents: &str) -> anyhow::Result<()> {
+    let dir = path
+        .parent()
+        .with_context(|| format!("{} has no parent directory", path.display()))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let name = path
+        .file_name()
+        .with_context(|| format!("{} has no file name", path.display()))?
+        .to_string_lossy();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, contents).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("cannot rename {} to {}", tmp.display(), path.display())
+    })
+}
+
+/// Writes `report.json`, `report.md` and every scenario figure into `out_dir`.
+///
+/// # Errors
+/// A file cannot be written.
+pub fn write_report(report: &Report, out_dir: &Path) -> anyhow::Result<()> {
+    let json = serde_json::to_string_pretty(report)? + "\n";
+    write_atomic(&out_dir.join("report.json"), &json)?;
+    write_atomic(&out_dir.join("report.md"), &report.to_markdown())?;
+    for scenario in &report.scenarios {
+        for figure in &scenario.figures {
+            write_atomic(&out_dir.join(&figure.file_name), &figure.content)?;
+        }
+    }
+    Ok(())
+}

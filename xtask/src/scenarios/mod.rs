@@ -1,0 +1,20 @@
+//! The scenario registry, in thesis order. A scenario is a function of the [`Context`] that
+//! returns a [`Scenario`]; add one by writing `scenarios/<id_with_underscores>.rs` and
+//! listing it in [`all`].
+
+use crate::context::Context;
+use crate::report::Scenario;
+
+pub mod forward_kinematics;
+pub mod manipulability;
+
+/// A scenario's entry point.
+pub type ScenarioFn = fn(&Context) -> anyhow::Result<Scenario>;
+
+/// Every scenario as `(id, function)`, in thesis order.
+pub fn all() -> Vec<(&'static str, ScenarioFn)> {
+    vec![
+        (manipulability::ID, manipulability::run as ScenarioFn),
+        (forward_kinematics::ID, forward_kinematics::run),
+    ]
+}
