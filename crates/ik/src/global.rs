@@ -1,0 +1,265 @@
+//! The global solver: random restarts of an [`IterativeSolver`] within a budget (TRAC-IK's
+//! idea, without its second SQP thread).
+
+use std::time::{Duration, Instant};
+
+use nalgebra::Isometry3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robocal_kinematics::Robot;
+
+use crate::error::{IkError, Result};
+use crate::rules::StepRule;
+use crate::solution::{IkSolution, Termination};
+use crate::solver::{IkConfig, IkSolver, IterativeSolver};
+
+/// Which converged solution a global solve returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Selection {
+    /// The first one found (fastest).
+    #[default]
+    First,
+    /// Of up to `solutions` converged solutions, the one closest to the seed (Euclidean joint
+    /// distance; the middle of the limits when there is no seed).
+    ClosestToSeed {
+        /// How many solutions to collect before choosing (within the budget).
+        solutions: usize,
+    },
+    /// Of up to `solutions` converged solutions, the one with the largest manipulability.
+    MostManipulable {
+        /// How many solutions to collect before choosing (within the budget).
+        solutions: usize,
+    },
+}
+
+/// Budget and selection of a global solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GlobalConfig {
+    /// The local solver's configuration, used for every attempt.
+    pub local: IkConfig,
+    /// Most attempts (the seeded one included).
+    pub max_attempts: usize,
+    /// Wall-clock budget per solve; `None` bounds by attempts only (deterministic).
+    pub time_budget: Option<Duration>,
+    /// Seed of the restart RNG. Each solve restarts the RNG from it, so a solve's result
+    /// depends only on its inputs, not on earlier solves.
+    pub rng_seed: u64,
+    /// Which solution to return.
+    pub selection: Selection,
+}
+
+impl Default for GlobalConfig {
+    fn default() -> Self {
+        GlobalConfig {
+            local: IkConfig {
+                max_iterations: 40,
+                ..IkConfig::default()
+            },
+            max_attempts: 500,
+            time_budget: None,
+            rng_seed: 0x5eed_1c0d_e2,
+            selection: Selection::First,
+        }
+    }
+}
+
+/// Random-restart global solver around any step rule.
+///
+/// Attempt 0 starts from the seed (when given); every further attempt starts from joints drawn
+/// uniformly within the limits (`[-pi, pi]` for an unlimited revolute joint, `[-1, 1]` m for an
+/// unlimited prismatic one). The returned solution's `iterations` and `min_manipulability` /
+/// `max_damping` cover all attempts.
+#[derive(Debug, Clone)]
+pub struct GlobalSolver<R> {
+    local: IterativeSolver<R>,
+    config: GlobalConfig,
+    sample_lo: Vec<f64>,
+    sample_hi: Vec<f64>,
+    start: Vec<f64>,
+    chosen: Vec<f64>,
+}
+
+impl<R: StepRule> GlobalSolver<R> {
+    /// A global solver for `robot` around `rule`.
+    ///
+    /// # Errors
+    /// As [`IterativeSolver::new`], and [`IkError::InvalidConfig`] for a zero attempt budget
+    /// or a selection asking for zero solutions.
+    pub fn new(robot: Robot, rule: R, config: GlobalConfig) -> Result<Self> {
+        if config.max_attempts == 0 {
+            return Err(IkError::InvalidConfig {
+                field: "max_attempts".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        if matches!(
+            config.selection,
+            Selection::ClosestToSeed { solutions: 0 } | Selection::MostManipulable { solutions: 0 }
+        ) {
+            return Err(IkError::InvalidConfig {
+                field: "selection.solutions".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        let (sample_lo, sample_hi) = robot
+            .joints()
+            .iter()
+            .map(|j| {
+                let half = match j.kind {
+                    robocal_kinematics::JointKind::Revolute => std::f64::consts::PI,
+                    robocal_kinematics::JointKind::Prismatic => 1.0,
+                };
+                let lo = if j.limits.lower.is_finite() {
+                    j.limits.lower
+                } else {
+                    -half
+                };
+                let hi = if j.limits.upper.is_finite() {
+                    j.limits.upper
+                } else {
+                    half
+                };
+                (lo, hi)
+            })
+            .unzip();
+        let n = robot.n_joints();
+        let local = IterativeSolver::new(robot, rule, config.local)?;
+        Ok(GlobalSolver {
+            local,
+            config,
+            sample_lo,
+            sample_hi,
+            start: vec![0.0; n],
+            chosen: vec![0.0; n],
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &GlobalConfig {
+        &self.config
+    }
+
+    /// The local solver driven by the restarts.
+    pub fn local(&self) -> &IterativeSolver<R> {
+        &self.local
+    }
+}
+
+impl<R: StepRule> IkSolver for GlobalSolver<R> {
+    fn name(&self) -> String {
+        format!("global-{}", self.local.rule().name())
+    }
+
+    fn robot(&self) -> &Robot {
+        IkSolver::robot(&self.local)
+    }
+
+    fn attempt(&mut self, target: &Isometry3<f64>, seed: Option<&[f64]>) -> Result<IkSolution> {
+        let target = IterativeSolver::<R>::check_target(target)?;
+        if let Some(s) = seed {
+            self.local.check_seed(s)?;
+        }
+        let t0 = self.config.time_budget.map(|_| Instant::now());
+        let mut rng = ChaCha8Rng::seed_from_u64(self.config.rng_seed);
+        let wanted = match self.config.selection {
+            Selection::First => 1,
+            Selection::ClosestToSeed { solutions } | Selection::MostManipulable { solutions } => {
+                solutions
+            }
+        };
+        let reference: Vec<f64> = match seed {
+            Some(s) => s.to_vec(),
+            None => self.local.default_seed(),
+        };
+        let mut found = 0;
+        let mut best_value = f64::INFINITY; // smaller is better
+        let mut best_stats = None;
+        let mut fallback_score = f64::INFINITY;
+        let mut iterations = 0;
+        let mut min_w = f64::INFINITY;
+        let mut max_mu = 0.0_f64;
+        let mut attempts = 0;
+        let mut termination = Termination::AttemptBudget;
+        while attempts < self.config.max_attempts {
+            if let (Some(t0), Some(budget)) = (t0, self.config.time_budget) {
+                if attempts > 0 && t0.elapsed() >= budget {
+                    termination = Termination::TimeBudget;
+                    break;
+                }
+            }
+            match (attempts, seed) {
+                (0, Some(s)) => self.start.copy_from_slice(s),
+                _ => {
+                    for k in 0..self.start.len() {
+                        self.start[k] = rng.random_range(self.sample_lo[k]..=self.sample_hi[k]);
+                    }
+                }
+            }
+            attempts += 1;
+            let start = std::mem::take(&mut self.start);
+            let stats = self.local.run(&target, &start);
+            self.start = start;
+            iterations += stats.iterations;
+            min_w = min_w.min(stats.min_manipulability);
+            max_mu = max_mu.max(stats.max_damping);
+            if stats.converged {
+                found += 1;
+                let value = match self.config.selection {
+                    Selection::First => 0.0,
+                    Selection::ClosestToSeed { .. } => self
+                        .local
+                        .best
+                        .iter()
+                        .zip(&reference)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>(),
+                    Selection::MostManipulable { .. } => -IkSolver::robot(&self.local)
+                        .yoshikawa(&self.local.best)
+                        .unwrap_or(0.0),
+                };
+                if best_stats.is_none_or(|b: crate::solver::AttemptStats| !b.converged)
+                    || value < best_value
+                {
+                    best_value = value;
+                    best_stats = Some(stats);
+                    self.chosen.copy_from_slice(&self.local.best);
+                }
+                if found >= wanted {
+                    termination = Termination::Converged;
+                    break;
+                }
+            } else if found == 0 {
+                let tol = self.config.local;
+                let score = (stats.position_error_m / tol.position_tolerance_m)
+                    .max(stats.rotation_error_rad / tol.rotation_tolerance_rad);
+                if score < fallback_score {
+                    fallback_score = score;
+                    best_stats = Some(stats);
+                    self.chosen.copy_from_slice(&self.local.best);
+                }
+            }
+        }
+        let Some(stats) = best_stats else {
+            // Unreachable with max_attempts >= 1, but never panic: report the seed.
+            return Err(IkError::InvalidConfig {
+                field: "max_attempts".into(),
+                reason: "no attempt was made".into(),
+            });
+        };
+        Ok(IkSolution {
+            q: self.chosen.clone(),
+            converged: stats.converged,
+            iterations,
+            restarts: attempts - 1,
+            position_error_m: stats.position_error_m,
+            rotation_error_rad: stats.rotation_error_rad,
+            min_manipulability: min_w,
+            max_damping: max_mu,
+            termination: if stats.converged {
+                Termination::Converged
+            } else {
+                termination
+            },
+        })
+    }
+}

@@ -1,0 +1,148 @@
+//! Inverse kinematics for serial chains: one solver trait, every step rule of the thesis, and
+//! a random-restart global solver.
+//!
+//! The crate owns the numerical IK of a [`robocal_kinematics::Robot`] and nothing else. It is
+//! built from two layers:
+//!
+//! - a [`StepRule`] turns a task-space error `e` (times the gain `K`) and the `6 x n`
+//!   geometric Jacobian into a joint increment `dq`: [`NewtonRaphson`], [`JacobianTranspose`],
+//!   [`Pseudoinverse`], [`Dls`] with a [`Damping`] rule (fixed, manipulability eq 3.17,
+//!   smallest singular value), [`WeightedDls`], [`Sdls`] and [`LevenbergMarquardt`];
+//! - an [`IkSolver`] drives a rule: [`IterativeSolver`] is the closed-loop iteration of
+//!   thesis eq 3.18 with tolerances and joint limits, [`GlobalSolver`] restarts it from
+//!   random seeds. [`build_solver`] makes any of them by the names in [`SOLVER_NAMES`].
+//!
+//! The same rules serve path following (`pathregen`): one warm-started
+//! [`IterativeSolver::attempt_from`] per path point, reading the damping and manipulability
+//! the [`IkSolution`] reports.
+//!
+//! ```
+//! use robocal_ik::{Damping, IkConfig, IkSolver, IterativeSolver, TaskWeights, WeightedDls};
+//! use robocal_kinematics::builtin;
+//! let robot = builtin("indy7")?;
+//! let q_star = [0.3, -0.4, 1.1, 0.2, 0.9, -0.5];
+//! let target = robot.fk(&q_star)?;
+//! let rule = WeightedDls::new(TaskWeights::Identity, None, Damping::THESIS);
+//! let mut solver = IterativeSolver::new(robot, rule, IkConfig::default())?;
+//! let seed = [0.25, -0.35, 1.0, 0.25, 0.85, -0.45];
+//! let solution = solver.solve(&target, Some(&seed))?;
+//! assert!(solution.converged && solution.position_error_m <= 1e-6);
+//! assert!(solution.q.iter().zip(&q_star).all(|(a, b)| (a - b).abs() < 1e-4));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![warn(missing_docs)]
+
+mod damping;
+mod error;
+mod global;
+mod measure;
+mod rules;
+mod solution;
+mod solver;
+
+pub use damping::Damping;
+pub use error::{IkError, Result};
+pub use global::{GlobalConfig, GlobalSolver, Selection};
+pub use measure::{ErrorMeasure, pose_errors, rotation_vector, wrap_angle};
+pub use rules::{
+    Dls, JacobianTranspose, LevenbergMarquardt, NewtonRaphson, Pseudoinverse, Sdls, StepInfo,
+    StepRule, TaskWeights, WeightedDls,
+};
+pub use solution::{IkSolution, Termination};
+pub use solver::{IkConfig, IkSolver, IterativeSolver, JointLimitPolicy};
+
+use robocal_kinematics::Robot;
+
+/// The step-rule names [`build_solver`] knows, with a one-line description. Each is also
+/// available as `global-<name>` (random restarts around it); `global` is the default solver.
+pub const SOLVER_NAMES: [(&str, &str); 10] = [
+    ("newton", "Newton-Raphson dq = J^-1 e (6-joint chains only)"),
+    ("transpose", "Jacobian transpose with Buss's adaptive gain"),
+    (
+        "pinv",
+        "SVD pseudoinverse, singular values below 1e-6 dropped",
+    ),
+    ("dls", "damped least squares, fixed mu = 0.01"),
+    (
+        "dls-manip",
+        "DLS, mu from manipulability (eq 3.17, W0 = 0.01, mu0 = 0.1)",
+    ),
+    (
+        "dls-sigma",
+        "DLS, mu from sigma_min (Chiaverini, eps = 0.05, mu0 = 0.1)",
+    ),
+    ("wdls", "weighted DLS, identity weights, eq 3.17 damping"),
+    (
+        "sdls",
+        "selectively damped least squares (Buss-Kim, gamma_max = pi/4)",
+    ),
+    (
+        "lm",
+        "Levenberg-Marquardt, error-based damping (Sugihara 2011)",
+    ),
+    ("global", "default: random restarts around lm"),
+];
+
+/// The rule behind `global` (see [`SOLVER_NAMES`]).
+pub const DEFAULT_GLOBAL_RULE: &str = "lm";
+
+/// A step rule by name, with the parameters [`SOLVER_NAMES`] states.
+///
+/// # Errors
+/// [`IkError::InvalidConfig`] for an unknown name.
+pub fn rule_by_name(name: &str) -> Result<Box<dyn StepRule + Send + Sync>> {
+    Ok(match name {
+        "newton" => Box::new(NewtonRaphson),
+        "transpose" => Box::new(JacobianTranspose),
+        "pinv" => Box::new(Pseudoinverse::default()),
+        "dls" => Box::new(Dls::fixed(0.01)),
+        "dls-manip" => Box::new(Dls::manipulability(0.01, 0.1)),
+        "dls-sigma" => Box::new(Dls::min_singular_value(0.05, 0.1)),
+        "wdls" => Box::new(WeightedDls::thesis()),
+        "sdls" => Box::new(Sdls::default()),
+        "lm" => Box::new(LevenbergMarquardt::default()),
+        other => return Err(unknown_solver(other)),
+    })
+}
+
+fn unknown_solver(name: &str) -> IkError {
+    let mut known: Vec<String> = SOLVER_NAMES.iter().map(|(n, _)| n.to_string()).collect();
+    known.extend(
+        SOLVER_NAMES
+            .iter()
+            .filter(|(n, _)| *n != "global")
+            .map(|(n, _)| format!("global-{n}")),
+    );
+    IkError::InvalidConfig {
+        field: "solver".into(),
+        reason: format!("unknown solver '{name}' (known: {})", known.join(", ")),
+    }
+}
+
+/// A solver by name: a rule name from [`SOLVER_NAMES`] gives a single-attempt
+/// [`IterativeSolver`] with `local`; `global-<rule>` and `global` give a [`GlobalSolver`] with
+/// `global`.
+///
+/// # Errors
+/// Unknown name, or the rule cannot drive the robot (e.g. `newton` on a 7-joint arm).
+pub fn build_solver(
+    name: &str,
+    robot: Robot,
+    local: IkConfig,
+    global: GlobalConfig,
+) -> Result<Box<dyn IkSolver + Send>> {
+    if name == "global" {
+        return build_solver(
+            &format!("global-{DEFAULT_GLOBAL_RULE}"),
+            robot,
+            local,
+            global,
+        );
+    }
+    if let Some(rule) = name.strip_prefix("global-") {
+        let rule = rule_by_name(rule).map_err(|_| unknown_solver(name))?;
+        return Ok(Box::new(GlobalSolver::new(robot, rule, global)?));
+    }
+    let rule = rule_by_name(name)?;
+    Ok(Box::new(IterativeSolver::new(robot, rule, local)?))
+}

@@ -1,0 +1,417 @@
+//! The closed-loop iterative solver that drives any [`StepRule`], and the [`IkSolver`] trait.
+
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX, Vector6};
+use robocal_kinematics::{JointKind, KinematicsError, Robot};
+
+use crate::error::{IkError, Result, finite, positive};
+use crate::measure::{ErrorMeasure, pose_errors};
+use crate::rules::StepRule;
+use crate::solution::{IkSolution, Termination};
+
+/// The one trait every solver implements: a target pose (world frame, TCP) and an optional
+/// seed in, joints out.
+pub trait IkSolver {
+    /// Name for reports, e.g. `dls-manip` or `global-lm`.
+    fn name(&self) -> String;
+
+    /// The robot being solved for.
+    fn robot(&self) -> &Robot;
+
+    /// Runs the solver and returns its best attempt, converged or not.
+    ///
+    /// # Errors
+    /// Bad input only: [`IkError::NonFinite`] (target or seed), [`IkError::SeedLength`],
+    /// [`IkError::SeedOutsideLimits`].
+    fn attempt(&mut self, target: &Isometry3<f64>, seed: Option<&[f64]>) -> Result<IkSolution>;
+
+    /// Like [`IkSolver::attempt`], but a non-converged attempt is an error.
+    ///
+    /// # Errors
+    /// As [`IkSolver::attempt`], and [`IkError::NotConverged`] carrying the best attempt.
+    fn solve(&mut self, target: &Isometry3<f64>, seed: Option<&[f64]>) -> Result<IkSolution> {
+        let solution = self.attempt(target, seed)?;
+        if solution.converged {
+            Ok(solution)
+        } else {
+            Err(IkError::NotConverged {
+                iterations: solution.iterations,
+                restarts: solution.restarts,
+                position_error_m: solution.position_error_m,
+                rotation_error_rad: solution.rotation_error_rad,
+                best: Box::new(solution),
+            })
+        }
+    }
+}
+
+impl<T: IkSolver + ?Sized> IkSolver for Box<T> {
+    fn name(&self) -> String {
+        (**self).name()
+    }
+    fn robot(&self) -> &Robot {
+        (**self).robot()
+    }
+    fn attempt(&mut self, target: &Isometry3<f64>, seed: Option<&[f64]>) -> Result<IkSolution> {
+        (**self).attempt(target, seed)
+    }
+}
+
+/// How joint limits are enforced after each step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JointLimitPolicy {
+    /// `q <- clamp(q + dq, lower, upper)`: continuous, the right choice for path following.
+    #[default]
+    Clamp,
+    /// For a revolute joint whose new value leaves its limits, try `q +- 2 pi` first (the
+    /// same joint pose), then clamp. Helps random-restart solving; jumps by a full turn, so
+    /// not for path following.
+    WrapThenClamp,
+}
+
+/// Parameters of the closed-loop iteration `q <- limits(q + rule(J(q), K e(q)))`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkConfig {
+    /// Most steps per attempt.
+    pub max_iterations: usize,
+    /// Position tolerance, m (default `1e-6`).
+    pub position_tolerance_m: f64,
+    /// Rotation tolerance (angle of the residual rotation), rad (default `1e-6`).
+    pub rotation_tolerance_rad: f64,
+    /// The closed-loop gain `K` of thesis eq 3.18, `> 0` (default 1: a full Newton-type step).
+    pub gain: f64,
+    /// How the error `e` is formed (and hence which Jacobian is used).
+    pub error_measure: ErrorMeasure,
+    /// How joint limits are enforced.
+    pub joint_limits: JointLimitPolicy,
+    /// Largest change of any joint per step (rad or m); a longer step is scaled down as a
+    /// whole, keeping its direction. `inf` disables it.
+    pub max_joint_step: f64,
+}
+
+impl Default for IkConfig {
+    fn default() -> Self {
+        IkConfig {
+            max_iterations: 100,
+            position_tolerance_m: 1e-6,
+            rotation_tolerance_rad: 1e-6,
+            gain: 1.0,
+            error_measure: ErrorMeasure::Geometric,
+            joint_limits: JointLimitPolicy::Clamp,
+            max_joint_step: f64::INFINITY,
+        }
+    }
+}
+
+impl IkConfig {
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`IkError::InvalidConfig`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        positive("position_tolerance_m", self.position_tolerance_m, false)?;
+        positive("rotation_tolerance_rad", self.rotation_tolerance_rad, false)?;
+        positive("gain", self.gain, false)?;
+        if !(self.max_joint_step > 0.0) {
+            return Err(IkError::InvalidConfig {
+                field: "max_joint_step".into(),
+                reason: format!("must be > 0 (got {})", self.max_joint_step),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Statistics of one attempt; the joints are in the workspace's `best` buffer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AttemptStats {
+    pub converged: bool,
+    pub iterations: usize,
+    pub position_error_m: f64,
+    pub rotation_error_rad: f64,
+    pub min_manipulability: f64,
+    pub max_damping: f64,
+    pub termination: Termination,
+}
+
+/// Closed-loop IK (thesis eq 3.18-3.19, Algorithm 1) driving any [`StepRule`]:
+///
+/// `e_k = e(q_k)`, `dq_k = rule(J(q_k), K e_k)`, `q_{k+1} = limits(q_k + dq_k)`,
+///
+/// until `|dp| <= tol_p` and `angle <= tol_r`, re-checked with FK, or `max_iterations`.
+/// Buffers (Jacobian, `q`, `dq`, best `q`) live in the solver, so a solve allocates only the
+/// returned joint vector, never inside the iteration.
+#[derive(Debug, Clone)]
+pub struct IterativeSolver<R> {
+    robot: Robot,
+    rule: R,
+    config: IkConfig,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    revolute: Vec<bool>,
+    jacobian: Matrix6xX<f64>,
+    q: Vec<f64>,
+    dq: Vec<f64>,
+    pub(crate) best: Vec<f64>,
+}
+
+impl<R: StepRule> IterativeSolver<R> {
+    /// A solver for `robot` with step rule `rule`.
+    ///
+    /// # Errors
+    /// [`IkError::UnsupportedChain`] when the rule cannot drive the chain, and
+    /// [`IkError::InvalidConfig`] for bad rule or solver parameters.
+    pub fn new(robot: Robot, rule: R, config: IkConfig) -> Result<Self> {
+        config.validate()?;
+        let n = robot.n_joints();
+        rule.check(n)?;
+        let lower = robot.joints().iter().map(|j| j.limits.lower).collect();
+        let upper = robot.joints().iter().map(|j| j.limits.upper).collect();
+        let revolute = robot
+            .joints()
+            .iter()
+            .map(|j| j.kind == JointKind::Revolute)
+            .collect();
+        Ok(IterativeSolver {
+            robot,
+            rule,
+            config,
+            lower,
+            upper,
+            revolute,
+            jacobian: Matrix6xX::zeros(n),
+            q: vec![0.0; n],
+            dq: vec![0.0; n],
+            best: vec![0.0; n],
+        })
+    }
+
+    /// The step rule.
+    pub fn rule(&self) -> &R {
+        &self.rule
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &IkConfig {
+        &self.config
+    }
+
+    /// Replaces the configuration.
+    ///
+    /// # Errors
+    /// [`IkError::InvalidConfig`].
+    pub fn set_config(&mut self, config: IkConfig) -> Result<()> {
+        config.validate()?;
+        self.config = config;
+        Ok(())
+    }
+
+    /// The seed used when none is given: the middle of each joint's limits (0 where a joint
+    /// is unlimited).
+    pub fn default_seed(&self) -> Vec<f64> {
+        self.lower
+            .iter()
+            .zip(&self.upper)
+            .map(|(l, u)| {
+                if l.is_finite() && u.is_finite() {
+                    0.5 * (l + u)
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// Checks a target and converts it to the rotation-matrix form of the hot loop.
+    pub(crate) fn check_target(target: &Isometry3<f64>) -> Result<IsometryMatrix3<f64>> {
+        for (k, v) in target.translation.vector.iter().enumerate() {
+            finite(|| format!("target.translation[{k}]"), *v)?;
+        }
+        for (k, v) in target.rotation.coords.iter().enumerate() {
+            finite(|| format!("target.rotation[{k}]"), *v)?;
+        }
+        Ok(IsometryMatrix3::from_parts(
+            target.translation,
+            target.rotation.to_rotation_matrix(),
+        ))
+    }
+
+    /// Checks a seed's length, finiteness and limits.
+    pub(crate) fn check_seed(&self, seed: &[f64]) -> Result<()> {
+        let n = self.robot.n_joints();
+        if seed.len() != n {
+            return Err(IkError::SeedLength {
+                expected: n,
+                got: seed.len(),
+            });
+        }
+        for (k, v) in seed.iter().enumerate() {
+            finite(|| format!("seed[{k}]"), *v)?;
+            if !(*v >= self.lower[k] && *v <= self.upper[k]) {
+                return Err(IkError::SeedOutsideLimits {
+                    joint_idx: k,
+                    joint: self.robot.joints()[k].name.clone(),
+                    value: *v,
+                    lower: self.lower[k],
+                    upper: self.upper[k],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// One attempt from `seed` (already checked) to `target`; the best joints end up in
+    /// `self.best`. Allocation-free.
+    pub(crate) fn run(&mut self, target: &IsometryMatrix3<f64>, seed: &[f64]) -> AttemptStats {
+        let cfg = self.config;
+        self.q.copy_from_slice(seed);
+        self.best.copy_from_slice(seed);
+        let mut best_score = f64::INFINITY;
+        let mut best_errors = (f64::INFINITY, f64::INFINITY);
+        let mut min_w = f64::INFINITY;
+        let mut max_mu = 0.0_f64;
+        let mut termination = Termination::MaxIterations;
+        let mut iterations = 0;
+        loop {
+            let tcp = match cfg.error_measure {
+                ErrorMeasure::Geometric => self.robot.fk_jacobian_into(&self.q, &mut self.jacobian),
+                ErrorMeasure::RpyDifference => self
+                    .robot
+                    .analytic_jacobian_rpy_into(&self.q, &mut self.jacobian),
+            };
+            let (tcp, rpy_singular) = match tcp {
+                Ok(t) => (t, false),
+                Err(KinematicsError::RepresentationSingularity { .. }) => {
+                    // FK itself is fine here; only the RPY rates are undefined.
+                    match self.robot.fk_matrix(&self.q) {
+                        Ok(t) => (t, true),
+                        Err(_) => break,
+                    }
+                }
+                // q is checked and stays finite, so FK cannot fail otherwise.
+                Err(_) => break,
+            };
+            let e_geo;
+            let (pe, re) = match cfg.error_measure {
+                ErrorMeasure::Geometric => {
+                    e_geo = ErrorMeasure::Geometric.error(&tcp, target);
+                    (
+                        e_geo.fixed_rows::<3>(0).norm(),
+                        e_geo.fixed_rows::<3>(3).norm(),
+                    )
+                }
+                ErrorMeasure::RpyDifference => {
+                    e_geo = Vector6::zeros();
+                    pose_errors(&tcp, target)
+                }
+            };
+            let score = (pe / cfg.position_tolerance_m).max(re / cfg.rotation_tolerance_rad);
+            if score < best_score {
+                best_score = score;
+                best_errors = (pe, re);
+                self.best.copy_from_slice(&self.q);
+            }
+            if pe <= cfg.position_tolerance_m && re <= cfg.rotation_tolerance_rad {
+                termination = Termination::Converged;
+                break;
+            }
+            if rpy_singular {
+                termination = Termination::RepresentationSingularity;
+                break;
+            }
+            if iterations >= cfg.max_iterations {
+                break;
+            }
+            let e = match cfg.error_measure {
+                ErrorMeasure::Geometric => e_geo,
+                ErrorMeasure::RpyDifference => ErrorMeasure::RpyDifference.error(&tcp, target),
+            } * cfg.gain;
+            let info = match self.rule.step(&self.jacobian, &e, &mut self.dq) {
+                Ok(info) => info,
+                Err(_) => {
+                    termination = Termination::SingularJacobian;
+                    break;
+                }
+            };
+            iterations += 1;
+            min_w = min_w.min(info.manipulability);
+            max_mu = max_mu.max(info.damping);
+            if cfg.max_joint_step.is_finite() {
+                let m = self.dq.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                if m > cfg.max_joint_step {
+                    let s = cfg.max_joint_step / m;
+                    self.dq.iter_mut().for_each(|v| *v *= s);
+                }
+            }
+            let mut moved = 0.0_f64;
+            for k in 0..self.q.len() {
+                let old = self.q[k];
+                let mut v = old + self.dq[k];
+                if !(v >= self.lower[k] && v <= self.upper[k]) {
+                    if cfg.joint_limits == JointLimitPolicy::WrapThenClamp && self.revolute[k] {
+                        let tau = std::f64::consts::TAU;
+                        if v - tau >= self.lower[k] && v - tau <= self.upper[k] {
+                            v -= tau;
+                        } else if v + tau >= self.lower[k] && v + tau <= self.upper[k] {
+                            v += tau;
+                        }
+                    }
+                    v = v.max(self.lower[k]).min(self.upper[k]);
+                }
+                moved = moved.max((v - old).abs());
+                self.q[k] = v;
+            }
+            if !(moved > 1e-15) {
+                termination = Termination::Stalled;
+                break;
+            }
+        }
+        AttemptStats {
+            converged: termination == Termination::Converged,
+            iterations,
+            position_error_m: best_errors.0,
+            rotation_error_rad: best_errors.1,
+            min_manipulability: min_w,
+            max_damping: max_mu,
+            termination,
+        }
+    }
+
+    /// One closed-loop solve from `seed`, warm-started (the path-following call).
+    ///
+    /// # Errors
+    /// As [`IkSolver::attempt`].
+    pub fn attempt_from(&mut self, target: &Isometry3<f64>, seed: &[f64]) -> Result<IkSolution> {
+        let target = Self::check_target(target)?;
+        self.check_seed(seed)?;
+        let stats = self.run(&target, seed);
+        Ok(IkSolution {
+            q: self.best.clone(),
+            converged: stats.converged,
+            iterations: stats.iterations,
+            restarts: 0,
+            position_error_m: stats.position_error_m,
+            rotation_error_rad: stats.rotation_error_rad,
+            min_manipulability: stats.min_manipulability,
+            max_damping: stats.max_damping,
+            termination: stats.termination,
+        })
+    }
+}
+
+impl<R: StepRule> IkSolver for IterativeSolver<R> {
+    fn name(&self) -> String {
+        self.rule.name().to_string()
+    }
+    fn robot(&self) -> &Robot {
+        &self.robot
+    }
+    fn attempt(&mut self, target: &Isometry3<f64>, seed: Option<&[f64]>) -> Result<IkSolution> {
+        match seed {
+            Some(s) => self.attempt_from(target, s),
+            None => {
+                let s = self.default_seed();
+                self.attempt_from(target, &s)
+            }
+        }
+    }
+}
