@@ -1,7 +1,5 @@
 //! The one error type of the ik crate.
 
-use robocal_kinematics::KinematicsError;
-
 use crate::solution::IkSolution;
 
 /// Everything that can go wrong while solving inverse kinematics.
@@ -85,9 +83,6 @@ pub enum IkError {
         /// The best attempt (joints within limits, `converged == false`).
         best: Box<IkSolution>,
     },
-    /// The kinematics crate rejected an evaluation.
-    #[error(transparent)]
-    Kinematics(#[from] KinematicsError),
 }
 
 impl IkError {
