@@ -4,36 +4,29 @@
 //! together at model construction, so one FK evaluation is `n` sine/cosine pairs and `n + 1`
 //! 3x4 matrix products, with no heap allocation.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Matrix6xX, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX, Vector3};
 
 use crate::error::{KinematicsError, Result};
+use crate::frame::Frame;
 use crate::model::{JointKind, Robot};
 
 /// `t = t * M(value)` for a motion about or along the local `z` axis.
 #[inline(always)]
-fn apply_motion(t: &mut IsometryMatrix3<f64>, kind: JointKind, value: f64) {
+fn apply_motion(t: &mut Frame, kind: JointKind, value: f64) {
     match kind {
         JointKind::Revolute => {
             let (s, c) = value.sin_cos();
-            // R * Rz(value) changes only the first two columns.
-            let r = t.rotation.matrix();
-            let x = r.column(0).into_owned();
-            let y = r.column(1).into_owned();
-            let z = r.column(2).into_owned();
-            let new_x = x * c + y * s;
-            let new_y = y * c - x * s;
-            *t = IsometryMatrix3::from_parts(
-                t.translation,
-                nalgebra::Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-                    new_x, new_y, z,
-                ])),
-            );
+            t.rotate_z(s, c);
         }
-        JointKind::Prismatic => {
-            let z = t.rotation.matrix().column(2).into_owned();
-            t.translation.vector += z * value;
-        }
+        JointKind::Prismatic => t.translate_z(value),
     }
+}
+
+/// Same as [`apply_motion`] on the slower nalgebra form (link frames only).
+fn apply_motion_iso(t: &mut IsometryMatrix3<f64>, kind: JointKind, value: f64) {
+    let mut f = Frame::from_iso(t);
+    apply_motion(&mut f, kind, value);
+    *t = f.to_iso();
 }
 
 /// Converts the hot-loop form back to the public quaternion form.
@@ -51,11 +44,16 @@ impl Robot {
     /// # Errors
     /// Wrong number of joint values or a non-finite value.
     pub fn fk_flange_matrix(&self, q: &[f64]) -> Result<IsometryMatrix3<f64>> {
+        Ok(self.fk_flange_frame(q)?.to_iso())
+    }
+
+    #[inline]
+    fn fk_flange_frame(&self, q: &[f64]) -> Result<Frame> {
         self.check_joints(q)?;
         let mut t = self.fixed[0];
         for (i, &value) in q.iter().enumerate() {
             apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
-            t *= self.fixed[i + 1];
+            t = t.mul(&self.fixed[i + 1]);
         }
         Ok(t)
     }
@@ -65,7 +63,7 @@ impl Robot {
     /// # Errors
     /// Wrong number of joint values or a non-finite value.
     pub fn fk_matrix(&self, q: &[f64]) -> Result<IsometryMatrix3<f64>> {
-        Ok(self.fk_flange_matrix(q)? * self.tool)
+        Ok(self.fk_flange_frame(q)?.mul(&self.tool).to_iso())
     }
 
     /// The TCP pose in the world frame: `world_from_base * base_from_flange(q) * flange_from_tcp`.
@@ -101,7 +99,7 @@ impl Robot {
         let joints = self.joints();
         let mut t = crate::model::to_matrix_iso(&(*self.base() * joints[0].before));
         for (i, &value) in q.iter().enumerate() {
-            apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
+            apply_motion_iso(&mut t, self.kinds[i], value + self.offsets[i]);
             let link = t * crate::model::to_matrix_iso(&joints[i].after);
             out[i] = to_public(&link);
             if i + 1 < joints.len() {
@@ -146,15 +144,13 @@ impl Robot {
         for (i, &value) in q.iter().enumerate() {
             // Joint axis and origin (before the motion; neither changes under it, except the
             // origin of a prismatic joint, whose column does not use it).
-            let z = t.rotation.matrix().column(2).into_owned();
-            let p = t.translation.vector;
             let mut col = jacobian.column_mut(i);
-            col.fixed_rows_mut::<3>(0).copy_from(&p);
-            col.fixed_rows_mut::<3>(3).copy_from(&z);
+            col.fixed_rows_mut::<3>(0).copy_from(&t.p());
+            col.fixed_rows_mut::<3>(3).copy_from(&t.z());
             apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
-            t *= self.fixed[i + 1];
+            t = t.mul(&self.fixed[i + 1]);
         }
-        let tcp = t * self.tool;
+        let tcp = t.mul(&self.tool).to_iso();
         let p_tcp = tcp.translation.vector;
         for i in 0..n {
             let mut col = jacobian.column_mut(i);

@@ -26,6 +26,7 @@
 mod error;
 mod file;
 mod fk;
+mod frame;
 pub mod manip;
 mod model;
 pub mod pose;

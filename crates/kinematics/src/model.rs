@@ -3,6 +3,7 @@
 use nalgebra::{Isometry3, IsometryMatrix3, Vector3};
 
 use crate::error::{KinematicsError, Result, finite};
+use crate::frame::Frame;
 
 /// Whether a joint rotates or slides.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -169,8 +170,8 @@ pub struct Robot {
     flange_from_tcp: Isometry3<f64>,
     /// `fixed[0] = world_from_base * before_0`, `fixed[i] = after_{i-1} * before_i`,
     /// `fixed[n] = after_{n-1}`: the chain with the fixed parts folded, for the hot loops.
-    pub(crate) fixed: Vec<IsometryMatrix3<f64>>,
-    pub(crate) tool: IsometryMatrix3<f64>,
+    pub(crate) fixed: Vec<Frame>,
+    pub(crate) tool: Frame,
     pub(crate) kinds: Vec<JointKind>,
     pub(crate) offsets: Vec<f64>,
 }
@@ -237,7 +238,7 @@ impl Robot {
             world_from_base: Isometry3::identity(),
             flange_from_tcp: Isometry3::identity(),
             fixed: Vec::new(),
-            tool: IsometryMatrix3::identity(),
+            tool: Frame::IDENTITY,
         };
         robot.refold();
         Ok(robot)
@@ -303,18 +304,15 @@ impl Robot {
 
     fn refold(&mut self) {
         let n = self.joints.len();
+        let frame = |iso: &Isometry3<f64>| Frame::from_iso(&to_matrix_iso(iso));
         let mut fixed = Vec::with_capacity(n + 1);
-        fixed.push(to_matrix_iso(
-            &(self.world_from_base * self.joints[0].before),
-        ));
+        fixed.push(frame(&(self.world_from_base * self.joints[0].before)));
         for i in 1..n {
-            fixed.push(to_matrix_iso(
-                &(self.joints[i - 1].after * self.joints[i].before),
-            ));
+            fixed.push(frame(&(self.joints[i - 1].after * self.joints[i].before)));
         }
-        fixed.push(to_matrix_iso(&self.joints[n - 1].after));
+        fixed.push(frame(&self.joints[n - 1].after));
         self.fixed = fixed;
-        self.tool = to_matrix_iso(&self.flange_from_tcp);
+        self.tool = frame(&self.flange_from_tcp);
     }
 
     /// The same robot with another base transform (world from base).
