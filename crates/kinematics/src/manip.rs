@@ -69,21 +69,33 @@ pub fn jacobian_svd(j: &Matrix6xX<f64>) -> JacobianSvd {
     out
 }
 
-/// `J J^T` (6 x 6) without forming `J^T`.
+/// `J J^T` (6 x 6) without forming `J^T`: the upper triangle accumulated column by column.
 pub fn jjt(j: &Matrix6xX<f64>) -> Matrix6<f64> {
-    let mut out = Matrix6::zeros();
+    let mut upper = [[0.0_f64; 6]; 6];
     for col in j.column_iter() {
-        out.ger(1.0, &col, &col, 1.0);
+        let c: [f64; 6] = [col[0], col[1], col[2], col[3], col[4], col[5]];
+        for r in 0..6 {
+            for k in r..6 {
+                upper[r][k] += c[r] * c[k];
+            }
+        }
     }
-    out
+    Matrix6::from_fn(|r, k| if r <= k { upper[r][k] } else { upper[k][r] })
 }
 
 /// The Yoshikawa index `W = sqrt(det(J J^T))` for `n >= 6`, and the product of the singular
-/// values `sqrt(det(J^T J))` for `n < 6` (where `det(J J^T)` is identically 0). Fast path: a
-/// 6x6 determinant, no SVD.
+/// values `sqrt(det(J^T J))` for `n < 6` (where `det(J J^T)` is identically 0).
+///
+/// Fast path, no SVD: with the Cholesky factor `J J^T = L L^T`, `W = prod(diag(L))`. Where the
+/// factorisation fails (`J J^T` singular to rounding), `W` is taken from the LU determinant,
+/// clamped at 0.
 pub fn yoshikawa(j: &Matrix6xX<f64>) -> f64 {
     if j.ncols() >= 6 {
-        jjt(j).determinant().max(0.0).sqrt()
+        let a = jjt(j);
+        match a.cholesky() {
+            Some(chol) => chol.l_dirty().diagonal().iter().product::<f64>().abs(),
+            None => a.determinant().max(0.0).sqrt(),
+        }
     } else {
         let svd = jacobian_svd(j);
         svd.singular_values.iter().take(svd.count).product()
