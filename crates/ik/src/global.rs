@@ -11,7 +11,7 @@ use robocal_kinematics::Robot;
 use crate::error::{IkError, Result};
 use crate::rules::StepRule;
 use crate::solution::{IkSolution, Termination};
-use crate::solver::{IkConfig, IkSolver, IterativeSolver};
+use crate::solver::{IkConfig, IkSolver, IterativeSolver, JointLimitPolicy};
 
 /// Which converged solution a global solve returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -52,7 +52,8 @@ impl Default for GlobalConfig {
     fn default() -> Self {
         GlobalConfig {
             local: IkConfig {
-                max_iterations: 40,
+                max_iterations: 25,
+                joint_limits: JointLimitPolicy::WrapThenClamp,
                 ..IkConfig::default()
             },
             max_attempts: 500,

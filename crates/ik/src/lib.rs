@@ -32,6 +32,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod benchmark;
 mod damping;
 mod error;
 mod global;

@@ -148,7 +148,11 @@ fn indy_wrist_singular(delta: f64) -> (Robot, Vec<f64>) {
         if sigma(a) < sigma(b) { hi = b } else { lo = a }
     }
     let q5 = 0.5 * (lo + hi);
-    assert!(sigma(q5) < 1e-9, "no wrist singularity found: {}", sigma(q5));
+    assert!(
+        sigma(q5) < 1e-9,
+        "no wrist singularity found: {}",
+        sigma(q5)
+    );
     let out = q(q5 + delta);
     (robot, out)
 }
@@ -165,12 +169,24 @@ fn dls_step_is_bounded_near_a_singularity_and_pinv_is_not() {
     Dls::fixed(mu).step(&j, &e, &mut dq).unwrap();
     let dls_norm = dq.iter().map(|v| v * v).sum::<f64>().sqrt();
     // max_i sigma_i / (sigma_i^2 + mu^2) = 1 / (2 mu).
-    assert!(dls_norm <= e.norm() / (2.0 * mu) * (1.0 + 1e-9), "{dls_norm}");
-    let info = Dls::manipulability(0.01, 0.1).step(&j, &e, &mut dq).unwrap();
+    assert!(
+        dls_norm <= e.norm() / (2.0 * mu) * (1.0 + 1e-9),
+        "{dls_norm}"
+    );
+    let info = Dls::manipulability(0.01, 0.1)
+        .step(&j, &e, &mut dq)
+        .unwrap();
     assert!(info.damping > 0.099 && info.manipulability < 1e-6);
-    Pseudoinverse { min_singular_value: 0.0 }.step(&j, &e, &mut dq).unwrap();
+    Pseudoinverse {
+        min_singular_value: 0.0,
+    }
+    .step(&j, &e, &mut dq)
+    .unwrap();
     let pinv_norm = dq.iter().map(|v| v * v).sum::<f64>().sqrt();
-    assert!(pinv_norm > 1e3, "pseudoinverse step {pinv_norm} is not large");
+    assert!(
+        pinv_norm > 1e3,
+        "pseudoinverse step {pinv_norm} is not large"
+    );
     assert!(pinv_norm > 100.0 * dls_norm);
 }
 
@@ -182,9 +198,17 @@ fn newton_at_a_singularity_is_an_error_not_a_nan() {
     let err = NewtonRaphson
         .step(&j, &Vector6::repeat(0.01), &mut dq)
         .unwrap_err();
-    assert!(matches!(err, IkError::SingularJacobian { rule: "newton", .. }), "{err}");
-    let err = Dls::fixed(0.0).step(&j, &Vector6::repeat(0.01), &mut dq).unwrap_err();
-    assert!(matches!(err, IkError::SingularJacobian { rule: "dls", .. }), "{err}");
+    assert!(
+        matches!(err, IkError::SingularJacobian { rule: "newton", .. }),
+        "{err}"
+    );
+    let err = Dls::fixed(0.0)
+        .step(&j, &Vector6::repeat(0.01), &mut dq)
+        .unwrap_err();
+    assert!(
+        matches!(err, IkError::SingularJacobian { rule: "dls", .. }),
+        "{err}"
+    );
     // The solver turns it into a terminated, non-converged attempt.
     let target = robot.fk(&[0.5, -0.2, 1.0, 0.3, 0.4, 0.2]).unwrap();
     let mut solver = IterativeSolver::new(robot, NewtonRaphson, IkConfig::default()).unwrap();
@@ -198,7 +222,11 @@ fn rules_that_cannot_drive_a_chain_say_why() {
     let panda = builtin("panda").unwrap();
     let err = IterativeSolver::new(panda.clone(), NewtonRaphson, IkConfig::default()).unwrap_err();
     match err {
-        IkError::UnsupportedChain { rule, n_joints, reason } => {
+        IkError::UnsupportedChain {
+            rule,
+            n_joints,
+            reason,
+        } => {
             assert_eq!((rule, n_joints), ("newton", 7));
             assert!(reason.contains("square"));
         }
@@ -208,9 +236,23 @@ fn rules_that_cannot_drive_a_chain_say_why() {
     let q_star = [0.1, 0.3, -0.2, -1.5, 0.2, 1.8, 0.4];
     let target = panda.fk(&q_star).unwrap();
     let seed = [0.15, 0.25, -0.15, -1.45, 0.25, 1.75, 0.45];
-    for name in ["pinv", "dls", "dls-manip", "dls-sigma", "wdls", "sdls", "lm", "global"] {
-        let mut s = build_solver(name, panda.clone(), IkConfig::default(), GlobalConfig::default())
-            .unwrap();
+    for name in [
+        "pinv",
+        "dls",
+        "dls-manip",
+        "dls-sigma",
+        "wdls",
+        "sdls",
+        "lm",
+        "global",
+    ] {
+        let mut s = build_solver(
+            name,
+            panda.clone(),
+            IkConfig::default(),
+            GlobalConfig::default(),
+        )
+        .unwrap();
         let sol = s.solve(&target, Some(&seed)).unwrap();
         recheck(&panda, &target, &sol.q, &IkConfig::default());
     }
@@ -220,7 +262,13 @@ fn rules_that_cannot_drive_a_chain_say_why() {
 fn bad_input_gets_clear_errors() {
     let robot = builtin("indy7").unwrap();
     let good = robot.fk(&[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]).unwrap();
-    let mut solver = build_solver("global", robot.clone(), IkConfig::default(), GlobalConfig::default()).unwrap();
+    let mut solver = build_solver(
+        "global",
+        robot.clone(),
+        IkConfig::default(),
+        GlobalConfig::default(),
+    )
+    .unwrap();
     let mut nan = good;
     nan.translation.vector.x = f64::NAN;
     match solver.solve(&nan, None).unwrap_err() {
@@ -228,14 +276,28 @@ fn bad_input_gets_clear_errors() {
         other => panic!("{other}"),
     }
     let err = solver.solve(&good, Some(&[0.0; 5])).unwrap_err();
-    assert_eq!(err, IkError::SeedLength { expected: 6, got: 5 });
-    match solver.solve(&good, Some(&[0.0, 0.0, 3.1, 0.0, 0.0, 0.0])).unwrap_err() {
-        IkError::SeedOutsideLimits { joint_idx, joint, .. } => {
+    assert_eq!(
+        err,
+        IkError::SeedLength {
+            expected: 6,
+            got: 5
+        }
+    );
+    match solver
+        .solve(&good, Some(&[0.0, 0.0, 3.1, 0.0, 0.0, 0.0]))
+        .unwrap_err()
+    {
+        IkError::SeedOutsideLimits {
+            joint_idx, joint, ..
+        } => {
             assert_eq!((joint_idx, joint.as_str()), (2, "joint3"));
         }
         other => panic!("{other}"),
     }
-    match solver.solve(&good, Some(&[0.0, f64::INFINITY, 0.0, 0.0, 0.0, 0.0])).unwrap_err() {
+    match solver
+        .solve(&good, Some(&[0.0, f64::INFINITY, 0.0, 0.0, 0.0, 0.0]))
+        .unwrap_err()
+    {
         IkError::NonFinite { field, .. } => assert_eq!(field, "seed[1]"),
         other => panic!("{other}"),
     }
@@ -246,13 +308,20 @@ fn bad_input_gets_clear_errors() {
         "global",
         robot.clone(),
         IkConfig::default(),
-        GlobalConfig { max_attempts: 5, ..GlobalConfig::default() },
+        GlobalConfig {
+            max_attempts: 5,
+            ..GlobalConfig::default()
+        },
     )
     .unwrap();
     let err = small.solve(&far, None).unwrap_err();
     let best = err.best_attempt().unwrap().clone();
     match err {
-        IkError::NotConverged { restarts, position_error_m, .. } => {
+        IkError::NotConverged {
+            restarts,
+            position_error_m,
+            ..
+        } => {
             assert_eq!(restarts, 4);
             assert!(position_error_m > 3.0);
             assert_eq!(best.termination, Termination::AttemptBudget);
@@ -260,7 +329,14 @@ fn bad_input_gets_clear_errors() {
         other => panic!("{other}"),
     }
     assert!(robot.within_limits(&best.q) && !best.converged);
-    assert!(IkError::SeedLength { expected: 1, got: 2 }.best_attempt().is_none());
+    assert!(
+        IkError::SeedLength {
+            expected: 1,
+            got: 2
+        }
+        .best_attempt()
+        .is_none()
+    );
 }
 
 #[test]
@@ -270,29 +346,83 @@ fn bad_configuration_is_rejected_naming_the_field() {
         IkError::InvalidConfig { field, .. } => field,
         other => panic!("{other}"),
     };
-    let bad_gain = IkConfig { gain: -1.0, ..IkConfig::default() };
-    assert_eq!(field_of(IterativeSolver::new(robot.clone(), Dls::fixed(0.1), bad_gain).unwrap_err()), "gain");
-    let bad_step = IkConfig { max_joint_step: 0.0, ..IkConfig::default() };
-    assert_eq!(field_of(IterativeSolver::new(robot.clone(), Dls::fixed(0.1), bad_step).unwrap_err()), "max_joint_step");
+    let bad_gain = IkConfig {
+        gain: -1.0,
+        ..IkConfig::default()
+    };
     assert_eq!(
-        field_of(IterativeSolver::new(robot.clone(), Dls::manipulability(0.0, 0.1), IkConfig::default()).unwrap_err()),
+        field_of(IterativeSolver::new(robot.clone(), Dls::fixed(0.1), bad_gain).unwrap_err()),
+        "gain"
+    );
+    let bad_step = IkConfig {
+        max_joint_step: 0.0,
+        ..IkConfig::default()
+    };
+    assert_eq!(
+        field_of(IterativeSolver::new(robot.clone(), Dls::fixed(0.1), bad_step).unwrap_err()),
+        "max_joint_step"
+    );
+    assert_eq!(
+        field_of(
+            IterativeSolver::new(
+                robot.clone(),
+                Dls::manipulability(0.0, 0.1),
+                IkConfig::default()
+            )
+            .unwrap_err()
+        ),
         "damping.w0"
     );
     let wrong_len = WeightedDls::new(TaskWeights::Identity, Some(vec![1.0; 3]), Damping::THESIS);
-    assert_eq!(field_of(IterativeSolver::new(robot.clone(), wrong_len, IkConfig::default()).unwrap_err()), "joint_weights");
+    assert_eq!(
+        field_of(IterativeSolver::new(robot.clone(), wrong_len, IkConfig::default()).unwrap_err()),
+        "joint_weights"
+    );
     let mut asym = Matrix6::identity();
     asym[(0, 1)] = 0.5;
     let not_spd = WeightedDls::new(TaskWeights::Full(asym), None, Damping::THESIS);
-    assert_eq!(field_of(IterativeSolver::new(robot.clone(), not_spd, IkConfig::default()).unwrap_err()), "task_weights");
-    let neg = WeightedDls::new(TaskWeights::Diagonal(Vector6::new(1.0, 1.0, -1.0, 1.0, 1.0, 1.0)), None, Damping::THESIS);
-    assert_eq!(field_of(IterativeSolver::new(robot.clone(), neg, IkConfig::default()).unwrap_err()), "task_weights[2]");
+    assert_eq!(
+        field_of(IterativeSolver::new(robot.clone(), not_spd, IkConfig::default()).unwrap_err()),
+        "task_weights"
+    );
+    let neg = WeightedDls::new(
+        TaskWeights::Diagonal(Vector6::new(1.0, 1.0, -1.0, 1.0, 1.0, 1.0)),
+        None,
+        Damping::THESIS,
+    );
+    assert_eq!(
+        field_of(IterativeSolver::new(robot.clone(), neg, IkConfig::default()).unwrap_err()),
+        "task_weights[2]"
+    );
     let lm = LevenbergMarquardt::new(0.0, Vector6::repeat(1.0));
-    assert_eq!(field_of(IterativeSolver::new(robot.clone(), lm, IkConfig::default()).unwrap_err()), "lm.bias");
-    let zero = GlobalConfig { max_attempts: 0, ..GlobalConfig::default() };
-    assert_eq!(field_of(GlobalSolver::new(robot.clone(), Dls::fixed(0.1), zero).unwrap_err()), "max_attempts");
-    let none = GlobalConfig { selection: Selection::ClosestToSeed { solutions: 0 }, ..GlobalConfig::default() };
-    assert_eq!(field_of(GlobalSolver::new(robot.clone(), Dls::fixed(0.1), none).unwrap_err()), "selection.solutions");
-    let err = build_solver("nope", robot.clone(), IkConfig::default(), GlobalConfig::default()).err().unwrap();
+    assert_eq!(
+        field_of(IterativeSolver::new(robot.clone(), lm, IkConfig::default()).unwrap_err()),
+        "lm.bias"
+    );
+    let zero = GlobalConfig {
+        max_attempts: 0,
+        ..GlobalConfig::default()
+    };
+    assert_eq!(
+        field_of(GlobalSolver::new(robot.clone(), Dls::fixed(0.1), zero).unwrap_err()),
+        "max_attempts"
+    );
+    let none = GlobalConfig {
+        selection: Selection::ClosestToSeed { solutions: 0 },
+        ..GlobalConfig::default()
+    };
+    assert_eq!(
+        field_of(GlobalSolver::new(robot.clone(), Dls::fixed(0.1), none).unwrap_err()),
+        "selection.solutions"
+    );
+    let err = build_solver(
+        "nope",
+        robot.clone(),
+        IkConfig::default(),
+        GlobalConfig::default(),
+    )
+    .err()
+    .unwrap();
     assert!(err.to_string().contains("global-wdls"), "{err}");
     assert_eq!(field_of(err), "solver");
 }
@@ -322,10 +452,16 @@ fn weighted_dls_weights_change_the_step_as_documented() {
     // A heavy joint weight makes that joint move less.
     let mut light = vec![0.0; 6];
     let mut stiff = vec![0.0; 6];
-    WeightedDls::new(TaskWeights::Identity, None, damping).step(&j, &e, &mut light).unwrap();
-    WeightedDls::new(TaskWeights::Identity, Some(vec![1.0, 1.0, 1.0, 1.0, 1.0, 100.0]), damping)
-        .step(&j, &e, &mut stiff)
+    WeightedDls::new(TaskWeights::Identity, None, damping)
+        .step(&j, &e, &mut light)
         .unwrap();
+    WeightedDls::new(
+        TaskWeights::Identity,
+        Some(vec![1.0, 1.0, 1.0, 1.0, 1.0, 100.0]),
+        damping,
+    )
+    .step(&j, &e, &mut stiff)
+    .unwrap();
     assert!(stiff[5].abs() < 0.2 * light[5].abs());
 }
 
@@ -334,15 +470,27 @@ fn thesis_rpy_error_measure_reproduces_the_thesis_loop() {
     let robot = builtin("indy7").unwrap();
     let q_star = [0.3, -0.4, 1.1, 0.2, 0.9, -0.5];
     let target = robot.fk(&q_star).unwrap();
-    let cfg = IkConfig { error_measure: ErrorMeasure::RpyDifference, ..IkConfig::default() };
+    let cfg = IkConfig {
+        error_measure: ErrorMeasure::RpyDifference,
+        ..IkConfig::default()
+    };
     let mut solver = IterativeSolver::new(robot.clone(), WeightedDls::thesis(), cfg).unwrap();
     let seed = [0.35, -0.45, 1.05, 0.25, 0.85, -0.45];
     let sol = solver.solve(&target, Some(&seed)).unwrap();
     recheck(&robot, &target, &sol.q, &cfg);
     // At pitch 90 deg the RPY rates are undefined and the attempt says so.
-    let gimbal = robocal_kinematics::pose::pose_from_xyzrpy([0.4, 0.1, 0.6, 0.2, std::f64::consts::FRAC_PI_2, 0.1]);
+    let gimbal = robocal_kinematics::pose::pose_from_xyzrpy([
+        0.4,
+        0.1,
+        0.6,
+        0.2,
+        std::f64::consts::FRAC_PI_2,
+        0.1,
+    ]);
     let mut start = robot.clone();
-    start = start.with_tool(robot.fk(&seed).unwrap().inverse() * gimbal).unwrap();
+    start = start
+        .with_tool(robot.fk(&seed).unwrap().inverse() * gimbal)
+        .unwrap();
     let mut at_lock = IterativeSolver::new(start, WeightedDls::thesis(), cfg).unwrap();
     let sol = at_lock.attempt_from(&target, &seed).unwrap();
     assert_eq!(sol.termination, Termination::RepresentationSingularity);
@@ -359,18 +507,30 @@ fn global_solver_is_deterministic_and_selection_works() {
         GlobalSolver::new(
             robot.clone(),
             LevenbergMarquardt::default(),
-            GlobalConfig { selection, ..GlobalConfig::default() },
+            GlobalConfig {
+                selection,
+                ..GlobalConfig::default()
+            },
         )
         .unwrap()
     };
     let first = make(Selection::First).solve(&target, Some(&seed)).unwrap();
     let again = make(Selection::First).solve(&target, Some(&seed)).unwrap();
     assert_eq!(first, again);
-    let dist = |q: &[f64]| q.iter().zip(&seed).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
-    let closest = make(Selection::ClosestToSeed { solutions: 8 }).solve(&target, Some(&seed)).unwrap();
+    let dist = |q: &[f64]| {
+        q.iter()
+            .zip(&seed)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+    };
+    let closest = make(Selection::ClosestToSeed { solutions: 8 })
+        .solve(&target, Some(&seed))
+        .unwrap();
     assert!(dist(&closest.q) <= dist(&first.q) + 1e-12);
     assert!(closest.restarts >= first.restarts);
-    let manip = make(Selection::MostManipulable { solutions: 8 }).solve(&target, Some(&seed)).unwrap();
+    let manip = make(Selection::MostManipulable { solutions: 8 })
+        .solve(&target, Some(&seed))
+        .unwrap();
     let w = |q: &[f64]| robot.yoshikawa(q).unwrap();
     assert!(w(&manip.q) >= w(&first.q) - 1e-12);
     for s in [&closest, &manip] {
@@ -381,9 +541,15 @@ fn global_solver_is_deterministic_and_selection_works() {
     let mut timed = GlobalSolver::new(
         robot.clone(),
         LevenbergMarquardt::default(),
-        GlobalConfig { time_budget: Some(std::time::Duration::ZERO), ..GlobalConfig::default() },
+        GlobalConfig {
+            time_budget: Some(std::time::Duration::ZERO),
+            ..GlobalConfig::default()
+        },
     )
     .unwrap();
     let sol = timed.attempt(&far, None).unwrap();
-    assert_eq!((sol.restarts, sol.termination), (0, Termination::TimeBudget));
+    assert_eq!(
+        (sol.restarts, sol.termination),
+        (0, Termination::TimeBudget)
+    );
 }
