@@ -25,6 +25,8 @@ enum Command {
     Fk(cmd::fk::Args),
     /// Manipulability measures for a joint vector.
     Manip(cmd::manip::Args),
+    /// Inverse kinematics for a target pose or a CSV of targets.
+    Ik(cmd::ik::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Fk(args) => cmd::fk::run(args),
         Command::Manip(args) => cmd::manip::run(args),
+        Command::Ik(args) => cmd::ik::run(args),
     };
     match result {
         Ok(code) => code,
