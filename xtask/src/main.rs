@@ -8,6 +8,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use xtask::golden::{self, Golden};
 
+mod ik_report;
+
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "robocal project chores")]
 struct Cli {
@@ -19,6 +21,8 @@ struct Cli {
 enum Command {
     /// Recompute every thesis table and compare with the printed values and the golden baseline.
     ReproduceThesis(ReproduceArgs),
+    /// IK performance tables (solve rate, median/p99/mean time per solve) for docs/performance.md.
+    IkReport(ik_report::IkReportArgs),
 }
 
 #[derive(clap::Args)]
@@ -71,6 +75,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::ReproduceThesis(args) => reproduce_thesis(args),
+        Command::IkReport(args) => {
+            ik_report::run(args, xtask::Context::for_workspace().root().to_path_buf())
+        }
     };
     match result {
         Ok(code) => code,
