@@ -409,3 +409,51 @@ mod tests {
         assert!(PrintedMatrix::from_table(&t).is_err());
     }
 }
+
+#[cfg(test)]
+mod fixture_tests {
+    use super::*;
+
+    #[test]
+    fn parameters_are_found_by_section_and_name() {
+        let ctx = Context::for_workspace();
+        assert_eq!(ctx.parameter("4.2", "w0").expect("stated in 4.2"), 0.01);
+        assert!((ctx.parameter("4.1", "tool_length").expect("4.1") - 0.101).abs() < 1e-15);
+        let err = ctx
+            .parameter("9.9", "w0")
+            .expect_err("no such section")
+            .to_string();
+        assert!(err.contains("9.9/w0"), "{err}");
+        assert!(ctx.table("no_such_table").is_err());
+    }
+
+    #[test]
+    fn every_thesis_table_loads() {
+        let ctx = Context::for_workspace();
+        let mut n_files = 0;
+        for entry in std::fs::read_dir(ctx.thesis_dir()).expect("fixtures/thesis exists") {
+            let path = entry.expect("dir entry").path();
+            if path.extension().is_some_and(|e| e == "csv") {
+                let table = Table::read(&path).expect("well-formed CSV");
+                assert!(!table.is_empty(), "{}", path.display());
+                n_files += 1;
+            }
+        }
+        assert!(n_files >= 19, "found {n_files} tables");
+        assert_eq!(ctx.poses_si("table_4_3_real_path").expect("poses").len(), 7);
+        assert_eq!(
+            ctx.joints_si::<3>("table_3_1_joints_vpm")
+                .expect("joints")
+                .len(),
+            4
+        );
+        assert_eq!(
+            ctx.positions_si("sec_3_5_real_path")
+                .expect("positions")
+                .len(),
+            4
+        );
+        let m = ctx.matrix("sec_4_1_real_from_virtual").expect("matrix");
+        assert!((m.si[(0, 3)] - 0.01004).abs() < 1e-15);
+    }
+}

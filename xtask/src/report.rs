@@ -383,3 +383,69 @@ impl Report {
         md
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(n: usize, deviation: f64) -> Row {
+        Row::measured(n, Quantity::Position, deviation).expect("finite deviation")
+    }
+
+    #[test]
+    fn status_follows_the_rows() {
+        assert_eq!(
+            Status::from_rows(&[row(1, 0.0), row(2, 1e-4)]),
+            Status::Reproduced
+        );
+        assert_eq!(
+            Status::from_rows(&[row(1, 0.0), row(2, 0.04)]),
+            Status::PartlyReproduced
+        );
+        assert_eq!(
+            Status::from_rows(&[row(1, 0.02), row(2, 0.04)]),
+            Status::NotReproduced
+        );
+        assert_eq!(Status::from_rows(&[]), Status::NotReproducible);
+    }
+
+    #[test]
+    fn rows_reject_non_finite_or_negative_deviations() {
+        assert!(Row::measured(1, Quantity::Position, f64::NAN).is_err());
+        assert!(Row::measured(1, Quantity::Orientation, -1.0).is_err());
+        assert!(Row::measured(1, Quantity::Manipulability, 0.0).is_err());
+        let r = Row::against_printed(2, Quantity::Manipulability, 7e-4, "0.0248").expect("row");
+        assert_eq!(
+            (r.label.as_str(), r.ok, r.unit.as_str()),
+            ("row 2", false, "1")
+        );
+        assert!((r.tolerance - 5e-5).abs() < 1e-18);
+    }
+
+    #[test]
+    fn json_and_markdown_have_the_documented_shape() {
+        let s = Scenario::from_rows(
+            "fk",
+            "Table 4.3",
+            "d",
+            vec![row(2, 0.0403).with_diagnosis("x|y")],
+        );
+        let report = Report { scenarios: vec![s] };
+        let json: serde_json::Value = serde_json::to_value(&report).expect("serialisable");
+        let r = &json["scenarios"][0]["rows"][0];
+        assert_eq!(json["scenarios"][0]["status"], "not-reproduced");
+        assert_eq!(r["quantity"], "position");
+        assert_eq!(r["unit"], "m");
+        assert_eq!(r["ok"], false);
+        let md = report.to_markdown();
+        assert!(
+            md.contains("| row 2 | position | 40.30 mm | 1 mm | **no** | x\\|y |"),
+            "{md}"
+        );
+        assert!(
+            report.scenarios[0]
+                .summary_line()
+                .contains("position max 40.30 mm (tol 1 mm)")
+        );
+    }
+}
