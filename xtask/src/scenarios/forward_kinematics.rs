@@ -87,7 +87,7 @@ pub fn run(ctx: &Context) -> anyhow::Result<Scenario> {
                 let d = rotation_distance(&flange.rotation, &pose_from_xyzrpy(flipped).rotation);
                 if d <= tolerances::ORIENTATION_RAD {
                     notes.push(format!(
-                        "with {name} = {} deg instead of the printed {} deg the deviation is {} deg: a sign typo in {name}",
+                        "with {name} = {} deg instead of the printed {} deg the deviation is {} deg: consistent with a sign slip in the printed {name}",
                         fmt_num(flipped[angle_idx].to_degrees()),
                         fmt_num(pose[angle_idx].to_degrees()),
                         fmt_num(d.to_degrees())
