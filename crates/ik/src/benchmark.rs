@@ -189,12 +189,13 @@ pub fn time_solver(solver: &mut dyn IkSolver, problem: &Problem, tolerances: (f6
         if let Ok(sol) = result {
             iterations += sol.iterations as f64;
             restarts += sol.restarts as f64;
-            if sol.converged && problem.robot.within_limits(&sol.q) {
-                if let Ok(reached) = problem.robot.fk_matrix(&sol.q) {
-                    let (pe, re) = pose_errors(&reached, &to_matrix(target));
-                    if pe <= tolerances.0 && re <= tolerances.1 {
-                        solved += 1;
-                    }
+            if sol.converged
+                && problem.robot.within_limits(&sol.q)
+                && let Ok(reached) = problem.robot.fk_matrix(&sol.q)
+            {
+                let (pe, re) = pose_errors(&reached, &to_matrix(target));
+                if pe <= tolerances.0 && re <= tolerances.1 {
+                    solved += 1;
                 }
             }
         }

@@ -58,7 +58,7 @@ impl Default for GlobalConfig {
             },
             max_attempts: 500,
             time_budget: None,
-            rng_seed: 0x5eed_1c0d_e2,
+            rng_seed: 0x005e_ed1c_0de2,
             selection: Selection::First,
         }
     }
@@ -182,11 +182,12 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
         let mut attempts = 0;
         let mut termination = Termination::AttemptBudget;
         while attempts < self.config.max_attempts {
-            if let (Some(t0), Some(budget)) = (t0, self.config.time_budget) {
-                if attempts > 0 && t0.elapsed() >= budget {
-                    termination = Termination::TimeBudget;
-                    break;
-                }
+            if let (Some(t0), Some(budget)) = (t0, self.config.time_budget)
+                && attempts > 0
+                && t0.elapsed() >= budget
+            {
+                termination = Termination::TimeBudget;
+                break;
             }
             match (attempts, seed) {
                 (0, Some(s)) => self.start.copy_from_slice(s),

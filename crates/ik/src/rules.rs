@@ -296,7 +296,7 @@ impl StepRule for NewtonRaphson {
         let lu = square.lu();
         let pivots = lu.u().diagonal().abs();
         let (max, min) = (pivots.max(), pivots.min());
-        if !(min > 1e-12 * max) {
+        if min.is_nan() || min <= 1e-12 * max {
             return Err(singular(
                 self.name(),
                 format!("LU pivot {min:.3e} against largest {max:.3e}"),
@@ -450,6 +450,8 @@ impl StepRule for Dls {
 }
 
 /// Task-space weights `Psi` of weighted DLS.
+// The full variant is 288 bytes; boxing it would cost an allocation per rule for no gain.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TaskWeights {
     /// `Psi = I`.

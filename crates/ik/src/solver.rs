@@ -111,7 +111,7 @@ impl IkConfig {
         positive("position_tolerance_m", self.position_tolerance_m, false)?;
         positive("rotation_tolerance_rad", self.rotation_tolerance_rad, false)?;
         positive("gain", self.gain, false)?;
-        if !(self.max_joint_step > 0.0) {
+        if self.max_joint_step.is_nan() || self.max_joint_step <= 0.0 {
             return Err(IkError::InvalidConfig {
                 field: "max_joint_step".into(),
                 reason: format!("must be > 0 (got {})", self.max_joint_step),
@@ -360,7 +360,7 @@ impl<R: StepRule> IterativeSolver<R> {
                 moved = moved.max((v - old).abs());
                 self.q[k] = v;
             }
-            if !(moved > 1e-15) {
+            if moved <= 1e-15 {
                 termination = Termination::Stalled;
                 break;
             }
