@@ -1,0 +1,129 @@
+//! The one error type of the pathregen crate.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while reading a path or a cell, checking a path or writing
+/// its outputs.
+///
+/// An *infeasible path* is not an error: it is a normal outcome, reported in
+/// [`crate::Regeneration`] and [`crate::Report`]. Errors are bad input (with the file, line and
+/// column at fault) and failures to write.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PathError {
+    /// A path or pairs CSV could not be parsed.
+    #[error("{source_name}:{line}:{column}: {message}")]
+    Parse {
+        /// The file (or `<input>`).
+        source_name: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Column (field), 1-based.
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A tag that is none of `approach`, `process`, `via`.
+    #[error(
+        "{source_name}:{line}:{column}: unknown tag '{tag}' (expected approach, process or via)"
+    )]
+    UnknownTag {
+        /// The file (or `<input>`).
+        source_name: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Column, 1-based.
+        column: usize,
+        /// The tag as written.
+        tag: String,
+    },
+    /// A number that is NaN or infinite, in a file or an argument.
+    #[error("{source_name}:{line}:{column}: {field} is not a finite number")]
+    NonFinite {
+        /// The file, argument or structure (or `<input>`).
+        source_name: String,
+        /// Line, 1-based (0 when not from a file).
+        line: usize,
+        /// Column, 1-based (0 when not from a file).
+        column: usize,
+        /// Which field.
+        field: String,
+    },
+    /// A path without waypoints.
+    #[error("{source_name}: the path has no waypoints")]
+    EmptyPath {
+        /// The file (or `<input>`).
+        source_name: String,
+    },
+    /// The start configuration lies outside the joint limits.
+    #[error(
+        "start joint {joint_idx} ('{joint}') is {value} rad, outside its limits [{lower}, {upper}] rad"
+    )]
+    StartOutsideLimits {
+        /// Index of the joint (0-based).
+        joint_idx: usize,
+        /// Joint name.
+        joint: String,
+        /// The start value, SI.
+        value: f64,
+        /// Lower limit, SI.
+        lower: f64,
+        /// Upper limit, SI.
+        upper: f64,
+    },
+    /// A joint vector with the wrong number of values.
+    #[error("{what}: expected {expected} joint values, got {got}")]
+    JointCount {
+        /// Which vector.
+        what: String,
+        /// Joints of the robot.
+        expected: usize,
+        /// Values handed in.
+        got: usize,
+    },
+    /// A parameter outside its domain (e.g. a negative `W0`).
+    #[error("parameter {name}: {reason}")]
+    InvalidParameter {
+        /// The parameter.
+        name: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A cell file that is not valid.
+    #[error("{source_name}: {field}: {reason}")]
+    Cell {
+        /// The file (or `<input>`).
+        source_name: String,
+        /// The field at fault.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// No start configuration: none given and no IK branch reaches the first waypoint.
+    #[error(
+        "no start configuration reaches waypoint 0 (closest: {position_error_m} m, {rotation_error_rad} rad)"
+    )]
+    NoStartConfiguration {
+        /// Smallest position error found, m.
+        position_error_m: f64,
+        /// Rotation error of that solution, rad.
+        rotation_error_rad: f64,
+    },
+    /// The kinematics crate rejected a model or a joint vector.
+    #[error(transparent)]
+    Kinematics(#[from] robocal_kinematics::KinematicsError),
+    /// The IK crate rejected a step rule or a solve.
+    #[error(transparent)]
+    Ik(#[from] robocal_ik::IkError),
+    /// Writing an output failed; nothing was left behind.
+    #[error("cannot write {path}: {message}")]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T, E = PathError> = std::result::Result<T, E>;

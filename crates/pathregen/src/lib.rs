@@ -1,0 +1,61 @@
+//! Feasibility check and regeneration of a calibrated robot path (thesis chapter 3.2-3.5).
+//!
+//! A [`Path`] (waypoints with a [`MoveType`], [`Tag`]s and a speed; read from CSV with
+//! [`parse_path_csv`]) is followed sample by sample with closed-loop IK, warm-started from
+//! the previous sample, with any step rule of `robocal_ik` (default: weighted DLS with the
+//! manipulability-adapted damping of eq 3.17). Linear moves are sampled between their
+//! waypoints (1 mm / 0.5 deg by default, [`LinearMove`]), joint moves are interpolated in
+//! joint space. The result is a [`Regeneration`]: a [`Sample`] record per sample (desired and
+//! achieved pose, joints, deviations, `W`, `sigma_min`, damping, iterations, distance to the
+//! limits, joint step) from which [`Regeneration::verdict`] derives the per-segment and
+//! per-waypoint [`Verdict`] with [`Reason`]s, the singular regions and the approach-segment
+//! check. [`Report`] is the `report.json` document; [`output`] renders the CSV files and the
+//! SVG figures and writes them all-or-nothing.
+//!
+//! Beyond the thesis (its chapter 5): [`regenerate_best_branch`] bounds the deviation by
+//! trying every IK branch of the start configuration, and [`tune`] chooses `W0` and `mu0`.
+//!
+//! ```
+//! use robocal_kinematics::builtin;
+//! use robocal_pathregen::{Params, Path, Waypoint, follow_path};
+//! let robot = builtin("indy7")?;
+//! let q0 = [0.2, -0.4, -1.0, 0.3, -1.2, 0.1];
+//! let start = robot.fk(&q0)?;
+//! let mut end = start;
+//! end.translation.vector.x += 0.1;
+//! let path = Path::new(vec![Waypoint::linear(start), Waypoint::linear(end)]);
+//! let regen = follow_path(&robot, &path, &q0, &Params::default())?;
+//! let verdict = regen.verdict();
+//! assert!(verdict.feasible);
+//! assert!(verdict.max_position_deviation_m < 1e-5);
+//! assert_eq!(regen.samples.len(), 101); // start + 100 samples of 1 mm
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![warn(missing_docs)]
+
+mod batch;
+mod branch;
+mod check;
+mod error;
+pub mod output;
+mod params;
+mod path;
+mod report;
+mod sampling;
+pub mod svg;
+mod tune;
+mod verdict;
+
+pub use batch::{BatchJob, follow_batch};
+pub use branch::{BranchCandidate, BranchSearch, distinct_solutions, regenerate_best_branch};
+pub use check::{Regeneration, Sample, Start, follow_path, follow_path_with};
+pub use error::{PathError, Result};
+pub use params::Params;
+pub use path::{CsvOptions, MoveType, Path, Tag, Waypoint, parse_path_csv, path_to_csv};
+pub use report::Report;
+pub use sampling::LinearMove;
+pub use tune::{TradeoffRow, TuneConfig, TuneResult, tune};
+pub use verdict::{
+    ApproachCheck, Reason, SegmentVerdict, SingularRegion, Verdict, WaypointVerdict,
+    approach_checks, sample_reasons,
+};

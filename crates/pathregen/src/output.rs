@@ -1,0 +1,330 @@
+//! The output files of a check: `joints.csv`, `poses.csv`, `regenerated_path.csv`,
+//! `report.json` and SVG figures, rendered in memory and written all-or-nothing.
+//!
+//! [`OutputSet::write_atomically`] is the one place this crate touches the file system (the
+//! CLI and `cargo xtask` share it): every file is first written to a temporary file in the
+//! target directory; only when all of them are written are they renamed into place, and on
+//! any failure the temporaries are removed, so a failed run leaves nothing behind.
+
+use std::path::{Path as FsPath, PathBuf};
+
+use robocal_kinematics::pose::{Units, xyzrpy_from_pose};
+
+use crate::check::Regeneration;
+use crate::error::{PathError, Result};
+use crate::path::{format_number, path_to_csv, unit_names};
+use crate::report::Report;
+use crate::svg::{PALETTE, Plot, Series, render_row};
+
+/// Named files with their contents.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OutputSet {
+    /// `(file name, contents)`, written in this order.
+    pub files: Vec<(String, Vec<u8>)>,
+}
+
+impl OutputSet {
+    /// Adds a text file.
+    pub fn add(&mut self, name: impl Into<String>, text: impl Into<String>) {
+        self.files.push((name.into(), text.into().into_bytes()));
+    }
+
+    /// The contents of `name`, if present.
+    pub fn get(&self, name: &str) -> Option<&[u8]> {
+        self.files
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, c)| c.as_slice())
+    }
+
+    /// Writes every file into `dir` (created if missing), all or nothing (see the module docs).
+    ///
+    /// # Errors
+    /// [`PathError::Io`] naming the file; nothing of this set is left in `dir` then.
+    pub fn write_atomically(&self, dir: &FsPath) -> Result<()> {
+        let io = |path: &FsPath, e: std::io::Error| PathError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let created_dir = !dir.exists();
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
+        let cleanup = |temps: &[(PathBuf, PathBuf)]| {
+            for (t, _) in temps {
+                let _ = std::fs::remove_file(t);
+            }
+            if created_dir {
+                let _ = std::fs::remove_dir(dir);
+            }
+        };
+        for (name, contents) in &self.files {
+            if name.contains('/') || name.contains('\\') || name.starts_with('.') {
+                cleanup(&temps);
+                return Err(PathError::Io {
+                    path: dir.join(name),
+                    message: "output names must be plain file names".into(),
+                });
+            }
+            let target = dir.join(name);
+            let temp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+            if let Err(e) = std::fs::write(&temp, contents) {
+                let _ = std::fs::remove_file(&temp);
+                cleanup(&temps);
+                return Err(io(&temp, e));
+            }
+            temps.push((temp, target));
+        }
+        for (i, (temp, target)) in temps.iter().enumerate() {
+            if let Err(e) = std::fs::rename(temp, target) {
+                // Renames within one directory do not fail in practice; if one does, remove
+                // what this set already put in place so that the set stays all-or-nothing.
+                for (_, done) in &temps[..i] {
+                    let _ = std::fs::remove_file(done);
+                }
+                cleanup(&temps[i..]);
+                return Err(io(target, e));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `joints.csv`: one row per sample, `sample,segment,waypoint,path_length_m,<joint>_<unit>...`.
+pub fn joints_csv(regen: &Regeneration, joint_names: &[String], units: Units) -> String {
+    let (_, au) = unit_names(units);
+    let a = units.angle.to_si_factor();
+    let mut out = String::from("sample,segment,waypoint,path_length_m");
+    for name in joint_names {
+        out.push_str(&format!(",{name}_{au}"));
+    }
+    out.push('\n');
+    for (k, s) in regen.samples.iter().enumerate() {
+        out.push_str(&format!(
+            "{k},{},{},{}",
+            s.segment,
+            s.waypoint.map_or(String::new(), |w| w.to_string()),
+            format_number(s.path_length_m)
+        ));
+        for v in regen.sample_joints(k) {
+            out.push_str(&format!(",{}", format_number(v / a)));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// `poses.csv`: desired and achieved pose of every sample, the deviations and the IK record.
+pub fn poses_csv(regen: &Regeneration, units: Units) -> String {
+    let (lu, au) = unit_names(units);
+    let l = units.length.to_si_factor();
+    let a = units.angle.to_si_factor();
+    let mut out = format!(
+        "sample,segment,waypoint,path_length_m,desired_x_{lu},desired_y_{lu},desired_z_{lu},desired_u_{au},desired_v_{au},desired_w_{au},achieved_x_{lu},achieved_y_{lu},achieved_z_{lu},achieved_u_{au},achieved_v_{au},achieved_w_{au},position_deviation_m,rotation_deviation_rad,manipulability,min_singular_value,damping,iterations,converged,distance_to_limits_rad,joint_step_rad\n"
+    );
+    for (k, s) in regen.samples.iter().enumerate() {
+        let d = xyzrpy_from_pose(&s.desired);
+        let c = xyzrpy_from_pose(&s.achieved);
+        let mut row = format!(
+            "{k},{},{},{}",
+            s.segment,
+            s.waypoint.map_or(String::new(), |w| w.to_string()),
+            format_number(s.path_length_m)
+        );
+        for p in [d, c] {
+            for (i, v) in p.iter().enumerate() {
+                let f = if i < 3 { l } else { a };
+                row.push_str(&format!(",{}", format_number(v / f)));
+            }
+        }
+        row.push_str(&format!(
+            ",{},{},{},{},{},{},{},{},{}\n",
+            format_number(s.position_deviation_m),
+            format_number(s.rotation_deviation_rad),
+            format_number(s.manipulability),
+            format_number(s.min_singular_value),
+            format_number(s.damping),
+            s.iterations,
+            s.converged,
+            format_number(s.distance_to_limits),
+            format_number(s.joint_step_rad)
+        ));
+        out.push_str(&row);
+    }
+    out
+}
+
+/// Figure: desired vs regenerated path in the XY, XZ and YZ projections (thesis Figs 3.9,
+/// 4.4, 4.6, 4.7), in millimetres, waypoints marked.
+pub fn figure_path(regen: &Regeneration, title: &str) -> String {
+    let proj = |a: usize, b: usize, name: &str| {
+        let get = |iso: &nalgebra::Isometry3<f64>| {
+            let v = iso.translation.vector;
+            (v[a] * 1e3, v[b] * 1e3)
+        };
+        let axis = ["X", "Y", "Z"];
+        Plot {
+            title: format!("{title}: {name}"),
+            x_label: format!("{} (mm)", axis[a]),
+            y_label: format!("{} (mm)", axis[b]),
+            series: vec![
+                Series {
+                    name: "desired".into(),
+                    points: regen.samples.iter().map(|s| get(&s.desired)).collect(),
+                    color: PALETTE[1],
+                    dashed: true,
+                    markers: false,
+                },
+                Series {
+                    name: "regenerated".into(),
+                    points: regen.samples.iter().map(|s| get(&s.achieved)).collect(),
+                    color: PALETTE[0],
+                    dashed: false,
+                    markers: false,
+                },
+                Series {
+                    name: "waypoints".into(),
+                    points: regen
+                        .waypoint_samples
+                        .iter()
+                        .map(|&k| get(&regen.samples[k].desired))
+                        .collect(),
+                    color: "#555",
+                    dashed: true,
+                    markers: true,
+                },
+            ],
+            hlines: vec![],
+            equal_aspect: true,
+        }
+    };
+    render_row(
+        &[proj(0, 1, "XY"), proj(0, 2, "XZ"), proj(1, 2, "YZ")],
+        420.0,
+        400.0,
+    )
+}
+
+fn along(regen: &Regeneration, f: impl Fn(&crate::check::Sample) -> f64) -> Vec<(f64, f64)> {
+    regen
+        .samples
+        .iter()
+        .map(|s| (s.path_length_m * 1e3, f(s)))
+        .collect()
+}
+
+/// Figure: position and rotation deviation along the path (thesis Figs 3.10, 4.5, 4.8).
+pub fn figure_deviation(regen: &Regeneration, title: &str) -> String {
+    Plot {
+        title: title.into(),
+        x_label: "path length (mm)".into(),
+        y_label: "deviation (mm, deg)".into(),
+        series: vec![
+            Series {
+                name: "position (mm)".into(),
+                points: along(regen, |s| s.position_deviation_m * 1e3),
+                color: PALETTE[0],
+                dashed: false,
+                markers: false,
+            },
+            Series {
+                name: "rotation (deg)".into(),
+                points: along(regen, |s| s.rotation_deviation_rad.to_degrees()),
+                color: PALETTE[1],
+                dashed: false,
+                markers: false,
+            },
+        ],
+        hlines: vec![],
+        equal_aspect: false,
+    }
+    .render(800.0, 400.0)
+}
+
+/// Figure: manipulability `W` along the path with the `W0` line.
+pub fn figure_manipulability(regen: &Regeneration, title: &str) -> String {
+    Plot {
+        title: title.into(),
+        x_label: "path length (mm)".into(),
+        y_label: "W = sqrt(det(J J^T))".into(),
+        series: vec![Series {
+            name: "W".into(),
+            points: along(regen, |s| s.manipulability),
+            color: PALETTE[2],
+            dashed: false,
+            markers: false,
+        }],
+        hlines: vec![(regen.params.w0, format!("W0 = {}", regen.params.w0))],
+        equal_aspect: false,
+    }
+    .render(800.0, 400.0)
+}
+
+/// Figure: joint angles along the path, degrees.
+pub fn figure_joints(regen: &Regeneration, joint_names: &[String], title: &str) -> String {
+    let series = (0..regen.n_joints)
+        .map(|i| Series {
+            name: joint_names
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("q{}", i + 1)),
+            points: regen
+                .samples
+                .iter()
+                .enumerate()
+                .map(|(k, s)| {
+                    (
+                        s.path_length_m * 1e3,
+                        regen.sample_joints(k)[i].to_degrees(),
+                    )
+                })
+                .collect(),
+            color: PALETTE[i % PALETTE.len()],
+            dashed: false,
+            markers: false,
+        })
+        .collect();
+    Plot {
+        title: title.into(),
+        x_label: "path length (mm)".into(),
+        y_label: "joint angle (deg)".into(),
+        series,
+        hlines: vec![],
+        equal_aspect: false,
+    }
+    .render(800.0, 400.0)
+}
+
+/// Every output of a regeneration: the CSV files (in `units`), `report.json` and the four
+/// figures.
+pub fn outputs(
+    regen: &Regeneration,
+    report: &Report,
+    joint_names: &[String],
+    units: Units,
+) -> OutputSet {
+    let mut set = OutputSet::default();
+    set.add("joints.csv", joints_csv(regen, joint_names, units));
+    set.add("poses.csv", poses_csv(regen, units));
+    set.add(
+        "regenerated_path.csv",
+        path_to_csv(&regen.regenerated_path(), units),
+    );
+    set.add("report.json", report.to_json() + "\n");
+    set.add(
+        "path.svg",
+        figure_path(regen, "desired vs regenerated path"),
+    );
+    set.add(
+        "deviation.svg",
+        figure_deviation(regen, "deviation along the path"),
+    );
+    set.add(
+        "manipulability.svg",
+        figure_manipulability(regen, "manipulability along the path"),
+    );
+    set.add(
+        "joints.svg",
+        figure_joints(regen, joint_names, "joint angles along the path"),
+    );
+    set
+}

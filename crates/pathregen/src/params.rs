@@ -1,0 +1,167 @@
+//! Parameters of the feasibility check, with their documented defaults.
+
+use robocal_ik::{Damping, ErrorMeasure, TaskWeights, WeightedDls};
+
+use crate::error::{PathError, Result};
+
+/// Everything the check and the regeneration can be tuned by. SI units throughout.
+///
+/// The defaults are the thesis's case-study values where it states them (`W0 = 0.01`,
+/// `mu0 = 0.1`, section 4.1-4.2) and engineering choices where it does not (tolerances below a
+/// typical industrial robot's repeatability of 0.02-0.05 mm, the interpolation step of the
+/// issue: 1 mm / 0.5 deg).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Params {
+    /// Manipulability below which damping starts and a sample counts as near-singular
+    /// (eq 3.17). Default 0.01 (SI, thesis case study).
+    pub w0: f64,
+    /// Damping at `W = 0` (eq 3.17). Default 0.1 (thesis case study).
+    pub mu0: f64,
+    /// Closed-loop gain `K` of `dq = J* K e` (eq 3.18). With one IK iteration per step of
+    /// unit length, `K = 1` is the Newton step and `0 < K < 2` is stable (the discrete form of
+    /// Falco and Natale's `K < 2 / T_s` with `T_s = 1`). Default 1.
+    pub gain: f64,
+    /// Position tolerance `epsilon` of a sample: the IK loop stops below it and a sample
+    /// within it follows the path. Default 1e-5 m (0.01 mm).
+    pub epsilon_position_m: f64,
+    /// Rotation tolerance of a sample. Default 1e-4 rad (0.0057 deg).
+    pub epsilon_rotation_rad: f64,
+    /// Maximum IK iterations per sample `M` (Algorithm 1). Default 50.
+    pub max_iterations: usize,
+    /// Maximum IK iterations for the end configuration of a joint move and for the start
+    /// waypoint, which are solved from farther away. Default 2000.
+    pub max_iterations_far: usize,
+    /// Interpolation step of linear moves, position. Default 1e-3 m.
+    pub step_length_m: f64,
+    /// Interpolation step of linear moves, orientation. Default 0.5 deg.
+    pub step_angle_rad: f64,
+    /// Largest joint increment between samples of a joint move. Default 0.5 deg.
+    pub joint_move_step_rad: f64,
+    /// Largest allowed position deviation of the regenerated path from the desired one.
+    /// Default 1e-3 m.
+    pub max_deviation_position_m: f64,
+    /// Largest allowed rotation deviation. Default 1 deg.
+    pub max_deviation_rotation_rad: f64,
+    /// Largest joint step between consecutive samples of a linear move before it counts as a
+    /// joint jump (configuration flip). Default 0.05 rad (2.9 deg): a regular 1 mm sample
+    /// moves a 6-axis arm's joints by a few hundredths of a degree.
+    pub max_joint_step_rad: f64,
+    /// Length tolerance of an approach segment. Default 1e-4 m.
+    pub approach_length_tolerance_m: f64,
+    /// Direction tolerance of an approach segment. Default 1e-3 rad.
+    pub approach_angle_tolerance_rad: f64,
+    /// How the IK error `e` is formed: geometric (default) or the thesis's RPY difference.
+    #[serde(serialize_with = "ser_measure")]
+    pub error_measure: ErrorMeasure,
+    /// Compute `sigma_min` exactly (symmetric eigen-decomposition of `J J^T`, ~1 us) at every
+    /// sample instead of the warm-started inverse-iteration estimate. Default false.
+    pub exact_min_singular_value: bool,
+}
+
+fn ser_measure<S: serde::Serializer>(
+    m: &ErrorMeasure,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(m.name())
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            w0: 0.01,
+            mu0: 0.1,
+            gain: 1.0,
+            epsilon_position_m: 1e-5,
+            epsilon_rotation_rad: 1e-4,
+            max_iterations: 50,
+            max_iterations_far: 2000,
+            step_length_m: 1e-3,
+            step_angle_rad: 0.5_f64.to_radians(),
+            joint_move_step_rad: 0.5_f64.to_radians(),
+            max_deviation_position_m: 1e-3,
+            max_deviation_rotation_rad: 1.0_f64.to_radians(),
+            max_joint_step_rad: 0.05,
+            approach_length_tolerance_m: 1e-4,
+            approach_angle_tolerance_rad: 1e-3,
+            error_measure: ErrorMeasure::Geometric,
+            exact_min_singular_value: false,
+        }
+    }
+}
+
+fn positive(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(PathError::InvalidParameter {
+            name,
+            reason: format!("must be positive and finite, got {value}"),
+        })
+    }
+}
+
+impl Params {
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// [`PathError::InvalidParameter`] naming the first parameter out of its domain.
+    pub fn validate(&self) -> Result<()> {
+        positive("w0", self.w0)?;
+        positive("mu0", self.mu0)?;
+        positive("gain", self.gain)?;
+        if self.gain >= 2.0 {
+            return Err(PathError::InvalidParameter {
+                name: "gain",
+                reason: format!(
+                    "must be below 2 for a stable closed loop, got {}",
+                    self.gain
+                ),
+            });
+        }
+        positive("epsilon_position_m", self.epsilon_position_m)?;
+        positive("epsilon_rotation_rad", self.epsilon_rotation_rad)?;
+        positive("step_length_m", self.step_length_m)?;
+        positive("step_angle_rad", self.step_angle_rad)?;
+        positive("joint_move_step_rad", self.joint_move_step_rad)?;
+        positive("max_deviation_position_m", self.max_deviation_position_m)?;
+        positive(
+            "max_deviation_rotation_rad",
+            self.max_deviation_rotation_rad,
+        )?;
+        positive("max_joint_step_rad", self.max_joint_step_rad)?;
+        positive(
+            "approach_length_tolerance_m",
+            self.approach_length_tolerance_m,
+        )?;
+        positive(
+            "approach_angle_tolerance_rad",
+            self.approach_angle_tolerance_rad,
+        )?;
+        for (name, v) in [
+            ("max_iterations", self.max_iterations),
+            ("max_iterations_far", self.max_iterations_far),
+        ] {
+            if v == 0 {
+                return Err(PathError::InvalidParameter {
+                    name,
+                    reason: "must be at least 1".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The eq 3.17 damping rule with these `W0` and `mu0`.
+    pub fn damping(&self) -> Damping {
+        Damping::Manipulability {
+            w0: self.w0,
+            mu0: self.mu0,
+        }
+    }
+
+    /// The default step rule: weighted DLS with identity weights and eq 3.17 damping
+    /// (`dq = J^T (J J^T + mu^2 I)^-1 K e`, `mu^2 = mu0^2 (1 - W/W0)^2` for `W < W0`).
+    pub fn default_rule(&self) -> WeightedDls {
+        WeightedDls::new(TaskWeights::Identity, None, self.damping())
+    }
+}

@@ -1,0 +1,251 @@
+//! Hand-written SVG line plots, deterministic to the byte (fixed number formatting, no
+//! timestamps), so that figures can be compared and committed. No plotting dependency: the
+//! thesis's figures are simple line plots.
+
+/// One line of a plot.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// `(x, y)` points.
+    pub points: Vec<(f64, f64)>,
+    /// CSS colour.
+    pub color: &'static str,
+    /// Dashed line.
+    pub dashed: bool,
+    /// Draw a marker at every point (for waypoint sequences).
+    pub markers: bool,
+}
+
+/// A line plot with axes, ticks, a legend and optional horizontal reference lines.
+#[derive(Debug, Clone, Default)]
+pub struct Plot {
+    /// Title above the plot.
+    pub title: String,
+    /// X-axis label.
+    pub x_label: String,
+    /// Y-axis label.
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<Series>,
+    /// Horizontal reference lines `(y, label)`.
+    pub hlines: Vec<(f64, String)>,
+    /// Same scale on both axes (for path projections).
+    pub equal_aspect: bool,
+}
+
+/// Colours for successive series.
+pub const PALETTE: [&str; 7] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#17becf",
+];
+
+fn fmt(v: f64) -> String {
+    let s = format!("{v:.2}");
+    if s == "-0.00" { "0.00".into() } else { s }
+}
+
+fn nice_step(span: f64) -> f64 {
+    let raw = span / 5.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let norm = raw / mag;
+    let nice = if norm < 1.5 {
+        1.0
+    } else if norm < 3.0 {
+        2.0
+    } else if norm < 7.0 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * mag
+}
+
+fn tick_label(v: f64, step: f64) -> String {
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+impl Plot {
+    /// Renders the plot at `width x height` pixels.
+    pub fn render(&self, width: f64, height: f64) -> String {
+        let (ml, mr, mt, mb) = (70.0, 20.0, 40.0, 55.0);
+        let pw = width - ml - mr;
+        let ph = height - mt - mb;
+        let mut xmin = f64::INFINITY;
+        let mut xmax = f64::NEG_INFINITY;
+        let mut ymin = f64::INFINITY;
+        let mut ymax = f64::NEG_INFINITY;
+        for s in &self.series {
+            for &(x, y) in &s.points {
+                if x.is_finite() && y.is_finite() {
+                    xmin = xmin.min(x);
+                    xmax = xmax.max(x);
+                    ymin = ymin.min(y);
+                    ymax = ymax.max(y);
+                }
+            }
+        }
+        for (y, _) in &self.hlines {
+            ymin = ymin.min(*y);
+            ymax = ymax.max(*y);
+        }
+        if !xmin.is_finite() {
+            (xmin, xmax, ymin, ymax) = (0.0, 1.0, 0.0, 1.0);
+        }
+        if xmax - xmin < 1e-12 {
+            xmin -= 0.5;
+            xmax += 0.5;
+        }
+        if ymax - ymin < 1e-12 {
+            ymin -= 0.5;
+            ymax += 0.5;
+        }
+        let pad_y = 0.05 * (ymax - ymin);
+        ymin -= pad_y;
+        ymax += pad_y;
+        if self.equal_aspect {
+            let sx = (xmax - xmin) / pw;
+            let sy = (ymax - ymin) / ph;
+            let s = sx.max(sy);
+            let cx = 0.5 * (xmin + xmax);
+            let cy = 0.5 * (ymin + ymax);
+            xmin = cx - 0.5 * s * pw;
+            xmax = cx + 0.5 * s * pw;
+            ymin = cy - 0.5 * s * ph;
+            ymax = cy + 0.5 * s * ph;
+        }
+        let px = |x: f64| ml + (x - xmin) / (xmax - xmin) * pw;
+        let py = |y: f64| mt + ph - (y - ymin) / (ymax - ymin) * ph;
+        let mut o = String::new();
+        o.push_str(&format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} {}\" font-family=\"sans-serif\" font-size=\"12\">\n",
+            fmt(width), fmt(height), fmt(width), fmt(height)
+        ));
+        o.push_str(&format!(
+            "<rect width=\"{}\" height=\"{}\" fill=\"white\"/>\n",
+            fmt(width),
+            fmt(height)
+        ));
+        o.push_str(&format!(
+            "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
+            fmt(width / 2.0),
+            escape(&self.title)
+        ));
+        o.push_str(&format!(
+            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#444\"/>\n",
+            fmt(ml),
+            fmt(mt),
+            fmt(pw),
+            fmt(ph)
+        ));
+        let xs = nice_step(xmax - xmin);
+        let mut t = (xmin / xs).ceil() * xs;
+        while t <= xmax + 1e-9 * xs {
+            o.push_str(&format!(
+                "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#ddd\"/><text x=\"{0}\" y=\"{3}\" text-anchor=\"middle\">{4}</text>\n",
+                fmt(px(t)), fmt(mt), fmt(mt + ph), fmt(mt + ph + 16.0), tick_label(t, xs)
+            ));
+            t += xs;
+        }
+        let ys = nice_step(ymax - ymin);
+        let mut t = (ymin / ys).ceil() * ys;
+        while t <= ymax + 1e-9 * ys {
+            o.push_str(&format!(
+                "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#ddd\"/><text x=\"{3}\" y=\"{4}\" text-anchor=\"end\">{5}</text>\n",
+                fmt(ml), fmt(py(t)), fmt(ml + pw), fmt(ml - 6.0), fmt(py(t) + 4.0), tick_label(t, ys)
+            ));
+            t += ys;
+        }
+        o.push_str(&format!(
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
+            fmt(ml + pw / 2.0),
+            fmt(height - 12.0),
+            escape(&self.x_label)
+        ));
+        o.push_str(&format!(
+            "<text x=\"16\" y=\"{0}\" text-anchor=\"middle\" transform=\"rotate(-90 16 {0})\">{1}</text>\n",
+            fmt(mt + ph / 2.0),
+            escape(&self.y_label)
+        ));
+        for (y, label) in &self.hlines {
+            o.push_str(&format!(
+                "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#000\" stroke-dasharray=\"6 3\"/><text x=\"{3}\" y=\"{4}\" text-anchor=\"end\">{5}</text>\n",
+                fmt(ml), fmt(py(*y)), fmt(ml + pw), fmt(ml + pw - 4.0), fmt(py(*y) - 4.0), escape(label)
+            ));
+        }
+        for s in &self.series {
+            let pts: Vec<String> = s
+                .points
+                .iter()
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .map(|&(x, y)| format!("{},{}", fmt(px(x)), fmt(py(y))))
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
+            o.push_str(&format!(
+                "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"{} points=\"{}\"/>\n",
+                s.color,
+                if s.dashed {
+                    " stroke-dasharray=\"5 4\""
+                } else {
+                    ""
+                },
+                pts.join(" ")
+            ));
+            if s.markers {
+                for p in &pts {
+                    let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
+                    o.push_str(&format!(
+                        "<circle cx=\"{x}\" cy=\"{y}\" r=\"3\" fill=\"{}\"/>\n",
+                        s.color
+                    ));
+                }
+            }
+        }
+        for (i, s) in self.series.iter().enumerate() {
+            let y = mt + 14.0 + 16.0 * i as f64;
+            o.push_str(&format!(
+                "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"{3}\" stroke-width=\"2\"{4}/><text x=\"{5}\" y=\"{6}\">{7}</text>\n",
+                fmt(ml + 8.0), fmt(y), fmt(ml + 28.0), s.color,
+                if s.dashed { " stroke-dasharray=\"5 4\"" } else { "" },
+                fmt(ml + 32.0), fmt(y + 4.0), escape(&s.name)
+            ));
+        }
+        o.push_str("</svg>\n");
+        o
+    }
+}
+
+/// Several plots side by side in one SVG (e.g. the XY, XZ and YZ projections).
+pub fn render_row(plots: &[Plot], width_each: f64, height: f64) -> String {
+    let total = width_each * plots.len() as f64;
+    let mut o = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} {}\">\n",
+        fmt(total),
+        fmt(height),
+        fmt(total),
+        fmt(height)
+    );
+    for (i, p) in plots.iter().enumerate() {
+        let inner = p.render(width_each, height);
+        o.push_str(&format!(
+            "<g transform=\"translate({} 0)\">\n{}</g>\n",
+            fmt(width_each * i as f64),
+            inner
+        ));
+    }
+    o.push_str("</svg>\n");
+    o
+}
