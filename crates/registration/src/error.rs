@@ -1,0 +1,90 @@
+//! The one error type of the registration crate.
+
+use crate::fit::Method;
+
+/// Everything that can go wrong while fitting a frame or applying a transform.
+///
+/// Every variant names the value at fault, so that a message can be shown to a user as it is.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RegistrationError {
+    /// A coordinate or matrix entry is NaN or infinite.
+    #[error("{field} is not a finite number ({value})")]
+    NonFinite {
+        /// Which value, e.g. `to_points[3].y` or `matrix[1][2]`.
+        field: String,
+        /// The offending value.
+        value: f64,
+    },
+    /// The two point lists of a registration have different lengths.
+    #[error("mismatched point counts: {to} points in the target frame, {from} in the source frame")]
+    MismatchedCounts {
+        /// Points in the target ("to", e.g. robot base) frame.
+        to: usize,
+        /// Points in the source ("from", e.g. work object) frame.
+        from: usize,
+    },
+    /// Fewer point pairs than the method needs.
+    #[error("{method} registration needs at least {needed} point pairs, got {got}")]
+    TooFewPoints {
+        /// The fitting method.
+        method: Method,
+        /// The minimum number of pairs.
+        needed: usize,
+        /// Pairs handed in.
+        got: usize,
+    },
+    /// More point pairs than the method can use (the three-point method takes exactly three).
+    #[error("{method} registration takes exactly {allowed} point pairs, got {got}")]
+    TooManyPoints {
+        /// The fitting method.
+        method: Method,
+        /// The exact number of pairs the method takes.
+        allowed: usize,
+        /// Pairs handed in.
+        got: usize,
+    },
+    /// The point set cannot determine the transform: duplicated, collinear or coplanar points.
+    #[error("degenerate {set} point set: {reason}")]
+    DegeneratePoints {
+        /// Which list: `"source"` or `"target"`.
+        set: &'static str,
+        /// Why, with the numbers, e.g. which points coincide or the spread ratio.
+        reason: String,
+    },
+    /// An affine transform whose linear part cannot be inverted.
+    #[error("transform is singular (det of its linear part = {determinant:e}); it has no inverse")]
+    SingularTransform {
+        /// Determinant of the 3x3 linear part.
+        determinant: f64,
+    },
+    /// A 4x4 matrix that is not a homogeneous affine transform (last row not `[0, 0, 0, 1]`).
+    #[error("not a homogeneous transform: {reason}")]
+    NotAffine {
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// Input and output buffers of a batched transform have different lengths.
+    #[error("output buffer holds {output} poses, input has {input}")]
+    BufferLength {
+        /// Poses in the input.
+        input: usize,
+        /// Poses the output buffer holds.
+        output: usize,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, RegistrationError>;
+
+/// Rejects NaN and infinities with an error naming the field.
+pub(crate) fn finite(field: impl FnOnce() -> String, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(RegistrationError::NonFinite {
+            field: field(),
+            value,
+        })
+    }
+}
