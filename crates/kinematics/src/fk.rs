@@ -10,6 +10,9 @@ use crate::error::{KinematicsError, Result};
 use crate::frame::Frame;
 use crate::model::{JointKind, Robot};
 
+/// Chains up to this many joints keep their sines and cosines on the stack.
+const MAX_STACK_JOINTS: usize = 8;
+
 /// `t = t * M(value)` for a motion about or along the local `z` axis.
 #[inline(always)]
 fn apply_motion(t: &mut Frame, kind: JointKind, value: f64) {
@@ -47,13 +50,52 @@ impl Robot {
         Ok(self.fk_flange_frame(q)?.to_iso())
     }
 
+    /// `t = t * M_i(value) * fixed[i + 1]`, with the sparse product where the fixed part is a
+    /// rotation about x (every DH model).
+    #[inline(always)]
+    fn advance(&self, t: &mut Frame, i: usize, value: f64) {
+        let sc = match self.kinds[i] {
+            JointKind::Revolute => (value + self.offsets[i]).sin_cos(),
+            JointKind::Prismatic => (0.0, 1.0),
+        };
+        self.advance_with(t, i, value, sc);
+    }
+
+    /// [`Robot::advance`] with `(sin, cos)` of the joint angle already computed (unused for a
+    /// prismatic joint).
+    #[inline(always)]
+    fn advance_with(&self, t: &mut Frame, i: usize, value: f64, (s, c): (f64, f64)) {
+        match (self.kinds[i], &self.fixed_x[i + 1]) {
+            (JointKind::Revolute, Some(x)) => t.rotate_z_then_x(s, c, x),
+            (JointKind::Revolute, None) => {
+                t.rotate_z(s, c);
+                *t = t.mul(&self.fixed[i + 1]);
+            }
+            (JointKind::Prismatic, _) => {
+                t.translate_z(value + self.offsets[i]);
+                *t = t.mul(&self.fixed[i + 1]);
+            }
+        }
+    }
+
     #[inline]
     fn fk_flange_frame(&self, q: &[f64]) -> Result<Frame> {
         self.check_joints(q)?;
         let mut t = self.fixed[0];
-        for (i, &value) in q.iter().enumerate() {
-            apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
-            t = t.mul(&self.fixed[i + 1]);
+        if q.len() <= MAX_STACK_JOINTS {
+            // The sines and cosines do not depend on the chain: computing them first lets them
+            // overlap instead of waiting for each frame product.
+            let mut sc = [(0.0, 1.0); MAX_STACK_JOINTS];
+            for (i, &value) in q.iter().enumerate() {
+                sc[i] = (value + self.offsets[i]).sin_cos();
+            }
+            for (i, &value) in q.iter().enumerate() {
+                self.advance_with(&mut t, i, value, sc[i]);
+            }
+        } else {
+            for (i, &value) in q.iter().enumerate() {
+                self.advance(&mut t, i, value);
+            }
         }
         Ok(t)
     }
@@ -147,8 +189,7 @@ impl Robot {
             let mut col = jacobian.column_mut(i);
             col.fixed_rows_mut::<3>(0).copy_from(&t.p());
             col.fixed_rows_mut::<3>(3).copy_from(&t.z());
-            apply_motion(&mut t, self.kinds[i], value + self.offsets[i]);
-            t = t.mul(&self.fixed[i + 1]);
+            self.advance(&mut t, i, value);
         }
         let tcp = t.mul(&self.tool).to_iso();
         let p_tcp = tcp.translation.vector;

@@ -67,6 +67,35 @@ impl Frame {
         }
     }
 
+    /// `self * Rz(angle) * F` where `F = [Rx | p]` is a rotation about x plus a translation
+    /// (`x = [cos, sin, px, py, pz]`): the shape of every folded DH link transform, done row
+    /// by row in 21 + 12 multiplications instead of 36 + 12.
+    #[inline(always)]
+    pub(crate) fn rotate_z_then_x(&mut self, s: f64, c: f64, x: &XFrame) {
+        let [ca, sa, px, py, pz] = x.0;
+        for row in self.m.iter_mut() {
+            let x0 = c * row[0] + s * row[1];
+            let y0 = c * row[1] - s * row[0];
+            let z0 = row[2];
+            row[3] += px * x0 + py * y0 + pz * z0;
+            row[0] = x0;
+            row[1] = ca * y0 + sa * z0;
+            row[2] = ca * z0 - sa * y0;
+        }
+    }
+
+    /// `Some` when this frame is a rotation about x plus a translation (to rounding).
+    pub(crate) fn as_x_frame(&self) -> Option<XFrame> {
+        let m = &self.m;
+        let tiny = |v: f64| v.abs() <= 1e-15;
+        let is_x = (m[0][0] - 1.0).abs() <= 1e-15
+            && tiny(m[0][1])
+            && tiny(m[0][2])
+            && tiny(m[1][0])
+            && tiny(m[2][0]);
+        is_x.then_some(XFrame([m[1][1], m[2][1], m[0][3], m[1][3], m[2][3]]))
+    }
+
     /// `self * Tz(d)`: the origin moves along the frame's z axis.
     #[inline(always)]
     pub(crate) fn translate_z(&mut self, d: f64) {
@@ -87,3 +116,7 @@ impl Frame {
         Vector3::new(self.m[0][3], self.m[1][3], self.m[2][3])
     }
 }
+
+/// A fixed transform `[Rx(alpha) | p]` as `[cos alpha, sin alpha, px, py, pz]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct XFrame(pub(crate) [f64; 5]);

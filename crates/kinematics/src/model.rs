@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, IsometryMatrix3, Vector3};
 
 use crate::error::{KinematicsError, Result, finite};
-use crate::frame::Frame;
+use crate::frame::{Frame, XFrame};
 
 /// Whether a joint rotates or slides.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -171,6 +171,8 @@ pub struct Robot {
     /// `fixed[0] = world_from_base * before_0`, `fixed[i] = after_{i-1} * before_i`,
     /// `fixed[n] = after_{n-1}`: the chain with the fixed parts folded, for the hot loops.
     pub(crate) fixed: Vec<Frame>,
+    /// `fixed_x[i]` is `fixed[i]` in the sparse form, when it has that form.
+    pub(crate) fixed_x: Vec<Option<XFrame>>,
     pub(crate) tool: Frame,
     pub(crate) kinds: Vec<JointKind>,
     pub(crate) offsets: Vec<f64>,
@@ -238,6 +240,7 @@ impl Robot {
             world_from_base: Isometry3::identity(),
             flange_from_tcp: Isometry3::identity(),
             fixed: Vec::new(),
+            fixed_x: Vec::new(),
             tool: Frame::IDENTITY,
         };
         robot.refold();
@@ -311,6 +314,7 @@ impl Robot {
             fixed.push(frame(&(self.joints[i - 1].after * self.joints[i].before)));
         }
         fixed.push(frame(&self.joints[n - 1].after));
+        self.fixed_x = fixed.iter().map(Frame::as_x_frame).collect();
         self.fixed = fixed;
         self.tool = frame(&self.flange_from_tcp);
     }
