@@ -86,6 +86,45 @@ proptest! {
     }
 
     #[test]
+    fn urdf_chain_with_skew_axes_prismatic_and_fixed_joints_matches_finite_differences(q in proptest::collection::vec(-1.5..1.5_f64, 5)) {
+        let robot = robot_from_urdf_str(SKEW_URDF, None, None).unwrap();
+        let analytic = robot.jacobian(&q).unwrap();
+        let numeric = numeric_jacobian(&robot, &q, 1e-6);
+        let err = (&analytic - &numeric).abs().max();
+        prop_assert!(err < 1e-7, "max |J - J_fd| = {err:e} at q = {q:?}");
+        // A prismatic column has no angular part.
+        prop_assert!(analytic.fixed_view::<3, 1>(3, 2).norm() == 0.0);
+    }
+
+    #[test]
+    fn urdf_fk_equals_the_composed_joint_transforms(q in proptest::collection::vec(-1.5..1.5_f64, 5)) {
+        // Independent of the reader's z-alignment: origin * Rot(axis, q) or origin * Trans(axis q).
+        let o = |xyz: [f64; 3], rpy: [f64; 3]| pose_from_xyzrpy([xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]]);
+        let rot = |axis: [f64; 3], angle: f64| {
+            Isometry3::from_parts(
+                nalgebra::Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::from(axis)), angle),
+            )
+        };
+        let slide = |axis: [f64; 3], d: f64| {
+            Isometry3::translation(0.0, 0.0, 0.0) * nalgebra::Translation3::from(Vector3::from(axis).normalize() * d)
+        };
+        let expected = o([0.1, 0.2, 0.3], [0.1, 0.2, 0.3])
+            * o([0.0, 0.0, 0.2], [0.0; 3]) * rot([0.3, 0.5, 0.8], q[0])
+            * o([0.3, 0.0, 0.1], [0.5, -0.4, 1.2]) * rot([0.0, 0.0, -1.0], q[1])
+            * o([0.0, 0.1, 0.0], [0.0, 0.3, 0.0]) * slide([1.0, 0.0, 1.0], q[2])
+            * o([0.05, 0.0, 0.0], [0.0, 0.0, 0.7])
+            * o([0.0, 0.0, 0.25], [-0.6, 0.0, 0.0]) * rot([0.0, 1.0, 0.0], q[3])
+            * o([0.1, 0.1, 0.1], [0.0; 3]) * rot([-1.0, 0.0, 0.0], q[4])
+            * o([0.0, 0.0, 0.12], [0.2, 0.0, 0.0]);
+        let robot = robot_from_urdf_str(SKEW_URDF, None, None).unwrap();
+        let got = robot.fk(&q).unwrap();
+        prop_assert!((got.translation.vector - expected.translation.vector).norm() < 1e-12);
+        prop_assert!(got.rotation.angle_to(&expected.rotation) < 1e-12);
+        prop_assert!(robot.joints()[3].limits.is_unlimited());
+    }
+
+    #[test]
     fn tool_frame_jacobian_is_the_rotated_world_jacobian(robot_idx in 0..4usize, unit in arb_unit(7)) {
         let robot = builtin(ROBOTS[robot_idx]).unwrap();
         let q = joints_within_limits(&robot, &unit[..robot.n_joints()]);
@@ -230,6 +269,26 @@ proptest! {
         prop_assert!((wa - wb).abs() < 1e-10 * (1.0 + wa));
     }
 }
+
+/// A chain with every feature the URDF reader folds: skew and negative axes, a prismatic
+/// joint, fixed joints before, between and after the movable ones, and a continuous joint.
+const SKEW_URDF: &str = r#"<robot name="skew">
+  <link name="world"/><link name="mount"/><link name="a"/><link name="b"/><link name="c"/>
+  <link name="c2"/><link name="d"/><link name="e"/><link name="tool"/>
+  <joint name="f0" type="fixed"><parent link="world"/><child link="mount"/><origin xyz="0.1 0.2 0.3" rpy="0.1 0.2 0.3"/></joint>
+  <joint name="r1" type="revolute"><parent link="mount"/><child link="a"/><origin xyz="0 0 0.2" rpy="0 0 0"/>
+    <axis xyz="0.3 0.5 0.8"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="r2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.3 0 0.1" rpy="0.5 -0.4 1.2"/>
+    <axis xyz="0 0 -1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="p3" type="prismatic"><parent link="b"/><child link="c"/><origin xyz="0 0.1 0" rpy="0 0.3 0"/>
+    <axis xyz="1 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="f1" type="fixed"><parent link="c"/><child link="c2"/><origin xyz="0.05 0 0" rpy="0 0 0.7"/></joint>
+  <joint name="r4" type="continuous"><parent link="c2"/><child link="d"/><origin xyz="0 0 0.25" rpy="-0.6 0 0"/>
+    <axis xyz="0 1 0"/></joint>
+  <joint name="r5" type="revolute"><parent link="d"/><child link="e"/><origin xyz="0.1 0.1 0.1" rpy="0 0 0"/>
+    <axis xyz="-1 0 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="f2" type="fixed"><parent link="e"/><child link="tool"/><origin xyz="0 0 0.12" rpy="0.2 0 0"/></joint>
+</robot>"#;
 
 const INDY7_URDF: &str = include_str!("../../../fixtures/robots/indy7.urdf");
 
