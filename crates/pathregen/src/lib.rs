@@ -35,6 +35,7 @@
 
 mod batch;
 mod branch;
+mod cell;
 mod check;
 mod error;
 pub mod output;
@@ -48,6 +49,7 @@ mod verdict;
 
 pub use batch::{BatchJob, follow_batch};
 pub use branch::{BranchCandidate, BranchSearch, distinct_solutions, regenerate_best_branch};
+pub use cell::CellSpec;
 pub use check::{Regeneration, Sample, Start, follow_path, follow_path_with};
 pub use error::{PathError, Result};
 pub use params::Params;

@@ -1,0 +1,222 @@
+//! The cell file (TOML): robot, tool, the virtual work object and the registration settings.
+//!
+//! ```toml
+//! robot = "indy7"                 # built-in name, or a model file relative to the cell file
+//! length_unit = "mm"              # of every length in this file (default mm)
+//! angle_unit = "deg"              # of every angle in this file (default deg)
+//! tool = [0, 0, 101, 0, 0, 0]     # flange to TCP, x,y,z,u,v,w (optional)
+//! # base_from_object (virtual, from CAD): a pose x,y,z,u,v,w ...
+//! base_from_object = [277.31, 241.39, 413.65, 0, 0, 42.4]
+//! # ... or a 4x4 matrix, rows; translation in length_unit:
+//! # base_from_object_matrix = [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]
+//! start_joints = [15.47, -27.05, -9.848, 28.13, -46.88, 0.09291]   # optional
+//!
+//! [registration]                  # optional
+//! method = "rigid"                # rigid | similarity | affine | three-point
+//! pairs = "pairs.csv"             # measured point pairs, relative to the cell file
+//! ```
+//!
+//! Parsing is pure (no file access); resolving the robot and reading the pairs is left to the
+//! caller (the CLI).
+
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use robocal_kinematics::pose::{AngleUnit, LengthUnit, pose_from_xyzrpy};
+
+use crate::error::{PathError, Result};
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCell {
+    robot: String,
+    #[serde(default)]
+    length_unit: Option<String>,
+    #[serde(default)]
+    angle_unit: Option<String>,
+    #[serde(default)]
+    tool: Option<Vec<f64>>,
+    #[serde(default)]
+    base_from_object: Option<Vec<f64>>,
+    #[serde(default)]
+    base_from_object_matrix: Option<Vec<Vec<f64>>>,
+    #[serde(default)]
+    start_joints: Option<Vec<f64>>,
+    #[serde(default)]
+    registration: Option<RawRegistration>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRegistration {
+    #[serde(default)]
+    method: Option<String>,
+    #[serde(default)]
+    pairs: Option<String>,
+}
+
+/// A parsed cell, SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellSpec {
+    /// Robot: built-in name or model file (as written; relative to the cell file).
+    pub robot: String,
+    /// Flange to TCP (identity when not given).
+    pub tool: Isometry3<f64>,
+    /// The virtual work object in the robot base frame (from CAD).
+    pub base_from_object: Isometry3<f64>,
+    /// Start joints as written, in `angle_unit` (converted by the caller, who knows the joint
+    /// kinds), if given.
+    pub start_joints: Option<Vec<f64>>,
+    /// Units of the file.
+    pub length_unit: LengthUnit,
+    /// Units of the file.
+    pub angle_unit: AngleUnit,
+    /// Registration method name (default `rigid`).
+    pub registration_method: String,
+    /// Point-pair file, if given.
+    pub pairs: Option<String>,
+}
+
+fn cell_err(source: &str, field: &str, reason: impl Into<String>) -> PathError {
+    PathError::Cell {
+        source_name: source.to_string(),
+        field: field.to_string(),
+        reason: reason.into(),
+    }
+}
+
+fn finite_all(source: &str, field: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(cell_err(
+            source,
+            &format!("{field}[{i}]"),
+            "not a finite number",
+        )),
+        None => Ok(()),
+    }
+}
+
+fn pose6(source: &str, field: &str, v: &[f64], l: f64, a: f64) -> Result<Isometry3<f64>> {
+    if v.len() != 6 {
+        return Err(cell_err(
+            source,
+            field,
+            format!("expected 6 numbers x,y,z,u,v,w, got {}", v.len()),
+        ));
+    }
+    finite_all(source, field, v)?;
+    Ok(pose_from_xyzrpy([
+        v[0] * l,
+        v[1] * l,
+        v[2] * l,
+        v[3] * a,
+        v[4] * a,
+        v[5] * a,
+    ]))
+}
+
+/// A 4x4 homogeneous matrix (rows) as an isometry; its rotation part must be orthonormal
+/// within 1e-3 (a CAD export prints 4 digits) and is re-orthonormalised by the SVD.
+fn matrix_pose(source: &str, field: &str, rows: &[Vec<f64>], l: f64) -> Result<Isometry3<f64>> {
+    if rows.len() != 4 || rows.iter().any(|r| r.len() != 4) {
+        return Err(cell_err(
+            source,
+            field,
+            "expected a 4x4 matrix (4 rows of 4 numbers)",
+        ));
+    }
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    finite_all(source, field, &flat)?;
+    let m = Matrix4::from_row_slice(&flat);
+    let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+    let err = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if err > 1e-3 || r.determinant() <= 0.0 {
+        return Err(cell_err(
+            source,
+            field,
+            format!(
+                "rotation part is not a rotation (|R^T R - I| = {err:.2e}, det = {:.4})",
+                r.determinant()
+            ),
+        ));
+    }
+    let rot = Rotation3::from_matrix(&r);
+    Ok(Isometry3::from_parts(
+        Translation3::new(m[(0, 3)] * l, m[(1, 3)] * l, m[(2, 3)] * l),
+        UnitQuaternion::from_rotation_matrix(&rot),
+    ))
+}
+
+impl CellSpec {
+    /// Parses a cell file's text; `source` names it in errors.
+    ///
+    /// # Errors
+    /// [`PathError::Cell`] naming the field (TOML syntax errors name the line).
+    ///
+    /// # Example
+    /// ```
+    /// use robocal_pathregen::CellSpec;
+    /// let cell = CellSpec::parse("robot = \"indy7\"\nbase_from_object = [500, 0, 200, 0, 0, 90]\n", "cell.toml")?;
+    /// assert_eq!(cell.robot, "indy7");
+    /// assert!((cell.base_from_object.translation.x - 0.5).abs() < 1e-12);
+    /// assert_eq!(cell.registration_method, "rigid");
+    /// # Ok::<(), robocal_pathregen::PathError>(())
+    /// ```
+    pub fn parse(text: &str, source: &str) -> Result<CellSpec> {
+        let raw: RawCell = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            cell_err(
+                source,
+                &line.map_or("toml".into(), |l| format!("line {l}")),
+                e.message().to_string(),
+            )
+        })?;
+        let length_unit: LengthUnit = raw.length_unit.as_deref().unwrap_or("mm").parse().map_err(
+            |e: robocal_kinematics::KinematicsError| cell_err(source, "length_unit", e.to_string()),
+        )?;
+        let angle_unit: AngleUnit = raw.angle_unit.as_deref().unwrap_or("deg").parse().map_err(
+            |e: robocal_kinematics::KinematicsError| cell_err(source, "angle_unit", e.to_string()),
+        )?;
+        let l = length_unit.to_si_factor();
+        let a = angle_unit.to_si_factor();
+        let tool = match &raw.tool {
+            Some(v) => pose6(source, "tool", v, l, a)?,
+            None => Isometry3::identity(),
+        };
+        let base_from_object = match (&raw.base_from_object, &raw.base_from_object_matrix) {
+            (Some(_), Some(_)) => {
+                return Err(cell_err(
+                    source,
+                    "base_from_object",
+                    "give either base_from_object or base_from_object_matrix, not both",
+                ));
+            }
+            (Some(v), None) => pose6(source, "base_from_object", v, l, a)?,
+            (None, Some(m)) => matrix_pose(source, "base_from_object_matrix", m, l)?,
+            (None, None) => {
+                return Err(cell_err(
+                    source,
+                    "base_from_object",
+                    "missing: the virtual work object's pose in the robot base frame",
+                ));
+            }
+        };
+        if let Some(q) = &raw.start_joints {
+            finite_all(source, "start_joints", q)?;
+        }
+        let (method, pairs) = match raw.registration {
+            Some(r) => (r.method.unwrap_or_else(|| "rigid".into()), r.pairs),
+            None => ("rigid".into(), None),
+        };
+        Ok(CellSpec {
+            robot: raw.robot,
+            tool,
+            base_from_object,
+            start_joints: raw.start_joints,
+            length_unit,
+            angle_unit,
+            registration_method: method,
+            pairs,
+        })
+    }
+}
