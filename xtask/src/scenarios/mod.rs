@@ -5,8 +5,12 @@
 use crate::context::Context;
 use crate::report::Scenario;
 
+pub mod case_study_regeneration;
 pub mod forward_kinematics;
 pub mod manipulability;
+pub mod test_1;
+pub mod test_2;
+pub mod worked_example;
 
 /// A scenario's entry point.
 pub type ScenarioFn = fn(&Context) -> anyhow::Result<Scenario>;
@@ -16,5 +20,9 @@ pub fn all() -> Vec<(&'static str, ScenarioFn)> {
     vec![
         (manipulability::ID, manipulability::run as ScenarioFn),
         (forward_kinematics::ID, forward_kinematics::run),
+        (case_study_regeneration::ID, case_study_regeneration::run),
+        (test_1::ID, test_1::run),
+        (test_2::ID, test_2::run),
+        (worked_example::ID, worked_example::run),
     ]
 }
