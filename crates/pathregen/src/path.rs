@@ -547,7 +547,8 @@ pub(crate) fn unit_names(units: Units) -> (&'static str, &'static str) {
     (lu, au)
 }
 
-/// Deterministic text for a number in output files: 9 significant digits, no `-0`.
+/// Deterministic text for a number in output files: 12 significant digits (a nanometre on a
+/// metre-sized cell in mm), no `-0`.
 pub(crate) fn format_number(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return if v.is_finite() {
@@ -556,8 +557,8 @@ pub(crate) fn format_number(v: f64) -> String {
             format!("{v}")
         };
     }
-    let s = format!("{:.*e}", 8, v);
-    // Shortest decimal form of the 9-digit rounding.
+    let s = format!("{:.*e}", 11, v);
+    // Shortest decimal form of the 12-digit rounding.
     let parsed: f64 = s.parse().unwrap_or(v);
     format!("{parsed}")
 }

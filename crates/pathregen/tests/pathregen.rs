@@ -1,0 +1,391 @@
+//! Properties of the check and regeneration, and every bad-input path.
+#![allow(clippy::unwrap_used)]
+
+use nalgebra::Isometry3;
+use proptest::prelude::*;
+use robocal_kinematics::{builtin, pose::Units};
+use robocal_pathregen::{
+    CellSpec, CsvOptions, Params, Path, PathError, Reason, Report, Tag, Waypoint, follow_path,
+    follow_path_with, output::OutputSet, output::outputs, parse_path_csv, path_to_csv,
+    regenerate_best_branch,
+};
+
+fn indy7() -> robocal_kinematics::Robot {
+    builtin("indy7").unwrap()
+}
+
+/// Waypoints from FK along a joint trajectory `q0 + k dq`, as linear moves.
+fn path_from_joints(q0: &[f64; 6], dq: &[f64; 6], n: usize) -> Path {
+    let robot = indy7();
+    Path::new(
+        (0..n)
+            .map(|k| {
+                let q: Vec<f64> = q0.iter().zip(dq).map(|(a, d)| a + d * k as f64).collect();
+                Waypoint::linear(robot.fk(&q).unwrap())
+            })
+            .collect(),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, .. ProptestConfig::default() })]
+
+    /// A path from a known joint trajectory far from singularities is feasible and
+    /// regenerates to within epsilon; its waypoints come back on the trajectory.
+    #[test]
+    fn regular_paths_are_feasible(
+        q0 in prop::array::uniform6(-0.6f64..0.6),
+        dq in prop::array::uniform6(-0.04f64..0.04),
+    ) {
+        let robot = indy7();
+        let mut q0 = q0;
+        q0[2] -= 1.2; // elbow bent
+        q0[4] -= 1.2; // wrist away from q5 = 0
+        let path = path_from_joints(&q0, &dq, 4);
+        for k in 0..40 {
+            let q: Vec<f64> = q0.iter().zip(&dq).map(|(a, d)| a + d * k as f64 * 0.1).collect();
+            prop_assume!(robot.yoshikawa(&q).unwrap() > 0.03);
+        }
+        let params = Params::default();
+        let regen = follow_path(&robot, &path, &q0, &params).unwrap();
+        let v = regen.verdict();
+        prop_assert!(v.feasible, "{:?}", v.segments);
+        prop_assert!(v.max_position_deviation_m <= params.epsilon_position_m);
+        prop_assert!(v.max_rotation_deviation_rad <= params.epsilon_rotation_rad);
+        for (k, &s) in regen.waypoint_samples.iter().enumerate() {
+            let q_expected: Vec<f64> = q0.iter().zip(&dq).map(|(a, d)| a + d * k as f64).collect();
+            let q = regen.sample_joints(s);
+            let d = q.iter().zip(&q_expected).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            prop_assert!(d < 1e-3, "waypoint {k} off the trajectory by {d} rad");
+        }
+    }
+
+    /// Transforming by the identity changes nothing; the CSV round trip keeps poses.
+    #[test]
+    fn identity_transform_and_csv_round_trip(
+        q0 in prop::array::uniform6(-1.0f64..1.0),
+    ) {
+        let path = path_from_joints(&q0, &[0.05; 6], 3);
+        prop_assert_eq!(path.transformed(&Isometry3::identity()), path.clone());
+        let text = path_to_csv(&path, Units::MM_DEG);
+        let back = parse_path_csv(&text, &CsvOptions::default()).unwrap();
+        for (a, b) in path.waypoints.iter().zip(&back.waypoints) {
+            prop_assert!((a.pose.translation.vector - b.pose.translation.vector).norm() < 1e-9);
+            prop_assert!(a.pose.rotation.angle_to(&b.pose.rotation) < 1e-7);
+            prop_assert_eq!(a.move_type, b.move_type);
+        }
+    }
+}
+
+/// A linear move through a constructed near-singular pose (q5 = 0: joints 4 and 6 parallel;
+/// the Indy 7's wrist offsets keep `W` slightly above 0 there) is flagged, and the damped joint
+/// step stays bounded.
+#[test]
+fn singular_pose_is_flagged_and_step_bounded() {
+    let robot = indy7();
+    let q_singular = [0.3, -0.2, -1.4, 0.4, 0.0, 0.2];
+    assert!(robot.yoshikawa(&q_singular).unwrap() < 0.5 * Params::default().w0);
+    // The joint move q5: -0.3 -> +0.3 rad through the singular wrist, written as one linear
+    // move between its end poses: the straight line passes close to the singular pose.
+    let mut q_a = q_singular;
+    q_a[4] = -0.3;
+    let mut q_b = q_singular;
+    q_b[4] = 0.3;
+    let path = Path::new(vec![
+        Waypoint::linear(robot.fk(&q_a).unwrap()),
+        Waypoint::linear(robot.fk(&q_b).unwrap()),
+    ]);
+    let start = q_a.to_vec();
+    let params = Params::default();
+    let regen = follow_path(&robot, &path, &start, &params).unwrap();
+    let v = regen.verdict();
+    assert!(!v.singular_regions.is_empty(), "no singular region found");
+    assert!(v.min_manipulability < params.w0);
+    let damped = regen.samples.iter().filter(|s| s.damping > 0.0).count();
+    assert!(damped > 0);
+    assert!(
+        v.max_joint_step_rad < 0.2,
+        "damped joint step {} rad per 1 mm sample",
+        v.max_joint_step_rad
+    );
+    // With damping disabled (mu0 tiny), the same path jumps.
+    let undamped = Params {
+        mu0: 1e-6,
+        ..params.clone()
+    };
+    let v2 = follow_path(&robot, &path, &start, &undamped)
+        .unwrap()
+        .verdict();
+    assert!(v2.max_joint_step_rad > v.max_joint_step_rad);
+}
+
+#[test]
+fn outputs_are_deterministic() {
+    let robot = indy7();
+    let q0 = [0.1, -0.3, -1.2, 0.2, -1.1, 0.3];
+    let path = path_from_joints(&q0, &[0.02, 0.01, -0.02, 0.03, 0.02, -0.01], 3);
+    let names: Vec<String> = robot.joint_names().map(str::to_string).collect();
+    let render = || {
+        let regen = follow_path(&robot, &path, &q0, &Params::default()).unwrap();
+        let report = Report::new(&regen, robot.name());
+        outputs(&regen, &report, &names, Units::MM_DEG)
+    };
+    let a = render();
+    let b = render();
+    assert_eq!(a, b);
+    let report: serde_json::Value = serde_json::from_slice(a.get("report.json").unwrap()).unwrap();
+    for key in [
+        "feasible",
+        "samples",
+        "max_position_deviation_m",
+        "max_rotation_deviation_rad",
+        "max_joint_step_rad",
+        "segments",
+        "waypoints",
+        "singular_regions",
+        "approach_segments",
+    ] {
+        assert!(report.get(key).is_some(), "report.json lacks {key}");
+    }
+    assert_eq!(report["segments"][0]["move"], "L");
+}
+
+#[test]
+fn approach_segment_is_checked() {
+    let robot = indy7();
+    let q0 = [0.1, -0.3, -1.2, 0.2, -1.1, 0.3];
+    let mut path = path_from_joints(&q0, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 1);
+    let mut down = path.waypoints[0].pose;
+    down.translation.vector.z -= 0.05;
+    path.waypoints
+        .push(Waypoint::linear(down).with_tag(Tag::Approach));
+    let v = follow_path(&robot, &path, &q0, &Params::default())
+        .unwrap()
+        .verdict();
+    assert_eq!(v.approach_segments.len(), 1);
+    let a = &v.approach_segments[0];
+    assert!(a.preserved && (a.length_m - 0.05).abs() < 1e-12 && a.length_error_m < 1e-5);
+}
+
+#[test]
+fn unreachable_waypoint_is_reported_not_an_error() {
+    let robot = indy7();
+    let q0 = [0.1, -0.3, -1.2, 0.2, -1.1, 0.3];
+    let start = robot.fk(&q0).unwrap();
+    let far = Isometry3::from_parts(nalgebra::Translation3::new(3.0, 0.0, 0.5), start.rotation);
+    let path = Path::new(vec![Waypoint::linear(start), Waypoint::joint(far)]);
+    let v = follow_path(&robot, &path, &q0, &Params::default())
+        .unwrap()
+        .verdict();
+    assert!(!v.feasible);
+    assert!(v.segments[0].reasons.contains(&Reason::Unreachable));
+    assert!(v.segments[0].reasons.contains(&Reason::Deviation));
+    assert!(!v.within_max_deviation);
+}
+
+// ---- bad input -----------------------------------------------------------------------------
+
+#[test]
+fn malformed_csv_names_line_and_column() {
+    let opts = CsvOptions {
+        source_name: "p.csv".into(),
+        ..CsvOptions::default()
+    };
+    let err = parse_path_csv("x,y,z,u,v,w\n1,2,3,4,5,6\n1,2,abc,4,5,6\n", &opts).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PathError::Parse {
+                line: 3,
+                column: 3,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(err.to_string().starts_with("p.csv:3:3:"));
+    let err = parse_path_csv("1,2,3,4,5\n", &opts).unwrap_err();
+    assert!(matches!(err, PathError::Parse { line: 1, .. }), "{err:?}");
+    let err = parse_path_csv("1,2,3,4,5,6,X\n", &opts).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PathError::Parse {
+                line: 1,
+                column: 7,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    let err = parse_path_csv("x,y,z,u,v,q\n", &opts).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PathError::Parse {
+                line: 1,
+                column: 6,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn unknown_tag_nan_and_empty_are_rejected() {
+    let opts = CsvOptions::default();
+    let err = parse_path_csv("1,2,3,4,5,6,L,approach|weld\n", &opts).unwrap_err();
+    assert!(
+        matches!(err, PathError::UnknownTag { line: 1, column: 8, ref tag, .. } if tag == "weld"),
+        "{err:?}"
+    );
+    let err = parse_path_csv("1,2,3,4,NaN,6\n", &opts).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PathError::NonFinite {
+                line: 1,
+                column: 5,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    let err = parse_path_csv("x,y,z,u,v,w\n# only a comment\n", &opts).unwrap_err();
+    assert!(matches!(err, PathError::EmptyPath { .. }), "{err:?}");
+    let robot = indy7();
+    let err = follow_path(&robot, &Path::default(), &[0.0; 6], &Params::default()).unwrap_err();
+    assert!(matches!(err, PathError::EmptyPath { .. }));
+}
+
+#[test]
+fn bad_start_and_parameters_are_rejected() {
+    let robot = indy7();
+    let q0 = [0.1, -0.3, -1.2, 0.2, -1.1, 0.3];
+    let path = path_from_joints(&q0, &[0.01; 6], 2);
+    let outside = [0.1, -0.3, -1.2, 0.2, -1.1, 4.0];
+    let err = follow_path(&robot, &path, &outside, &Params::default()).unwrap_err();
+    assert!(
+        matches!(err, PathError::StartOutsideLimits { joint_idx: 5, .. }),
+        "{err:?}"
+    );
+    let err = follow_path(&robot, &path, &q0[..5], &Params::default()).unwrap_err();
+    assert!(matches!(
+        err,
+        PathError::JointCount {
+            expected: 6,
+            got: 5,
+            ..
+        }
+    ));
+    let mut nan = q0;
+    nan[1] = f64::NAN;
+    let err = follow_path(&robot, &path, &nan, &Params::default()).unwrap_err();
+    assert!(matches!(err, PathError::NonFinite { column: 2, .. }));
+    let err = follow_path(
+        &robot,
+        &path,
+        &q0,
+        &Params {
+            w0: -1.0,
+            ..Params::default()
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(
+        err,
+        PathError::InvalidParameter { name: "w0", .. }
+    ));
+    // A rule that cannot drive the chain: Newton-Raphson on the 7-joint Panda.
+    let panda = builtin("panda").unwrap();
+    let q7 = vec![0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.7];
+    let p7 = Path::new(vec![Waypoint::linear(panda.fk(&q7).unwrap())]);
+    let err = follow_path_with(
+        &panda,
+        &p7,
+        &q7,
+        &Params::default(),
+        &robocal_ik::NewtonRaphson,
+        &mut |_, _| {},
+    )
+    .unwrap_err();
+    assert!(matches!(err, PathError::Ik(_)), "{err:?}");
+}
+
+#[test]
+fn unreachable_start_without_joints_is_an_error() {
+    let robot = indy7();
+    let far = Isometry3::translation(5.0, 0.0, 0.0);
+    let path = Path::new(vec![Waypoint::linear(far)]);
+    let params = Params::default();
+    let err =
+        regenerate_best_branch(&robot, &path, None, &params, &params.default_rule()).unwrap_err();
+    assert!(
+        matches!(err, PathError::NoStartConfiguration { .. }),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn bad_cells_are_rejected() {
+    let err = CellSpec::parse("robot = \"indy7\"\n", "c.toml").unwrap_err();
+    assert!(
+        matches!(err, PathError::Cell { ref field, .. } if field == "base_from_object"),
+        "{err:?}"
+    );
+    let err = CellSpec::parse(
+        "robot = \"indy7\"\nbase_from_object = [1, 2, 3]\n",
+        "c.toml",
+    )
+    .unwrap_err();
+    assert!(matches!(err, PathError::Cell { .. }));
+    let err = CellSpec::parse(
+        "robot = \"indy7\"\nbase_from_object_matrix = [[1,0,0,0],[0,1,0,0],[0,0,0.78,0],[0,0,0,1]]\n",
+        "c.toml",
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("not a rotation"), "{err}");
+    let err = CellSpec::parse("robot = 3\n", "c.toml").unwrap_err();
+    assert!(err.to_string().contains("line 1"), "{err}");
+    let cell = CellSpec::parse(
+        "robot = \"indy7\"\nlength_unit = \"m\"\ntool = [0, 0, 0.101, 0, 0, 0]\nbase_from_object_matrix = [[1,0,0,0.5],[0,1,0,0],[0,0,1,0.2],[0,0,0,1]]\n[registration]\nmethod = \"affine\"\npairs = \"p.csv\"\n",
+        "c.toml",
+    )
+    .unwrap();
+    assert!((cell.tool.translation.z - 0.101).abs() < 1e-15);
+    assert!((cell.base_from_object.translation.x - 0.5).abs() < 1e-15);
+    assert_eq!(cell.registration_method, "affine");
+}
+
+#[test]
+fn failed_writes_leave_nothing() {
+    let dir = std::env::temp_dir().join(format!("pathregen-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut set = OutputSet::default();
+    set.add("report.json", "{}");
+    set.add("bad/name.csv", "x");
+    let err = set.write_atomically(&dir).unwrap_err();
+    assert!(matches!(err, PathError::Io { .. }));
+    assert!(!dir.exists(), "a failed write left {}", dir.display());
+    let mut ok = OutputSet::default();
+    ok.add("a.csv", "1\n");
+    ok.add("b.csv", "2\n");
+    ok.write_atomically(&dir).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["a.csv", "b.csv"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn kinematics_errors_pass_through() {
+    // A model error from the kinematics crate surfaces as PathError::Kinematics.
+    let err: PathError = robocal_kinematics::builtin("no-such-robot")
+        .unwrap_err()
+        .into();
+    assert!(matches!(err, PathError::Kinematics(_)));
+}
