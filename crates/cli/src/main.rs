@@ -27,6 +27,12 @@ enum Command {
     Manip(cmd::manip::Args),
     /// Inverse kinematics for a target pose or a CSV of targets.
     Ik(cmd::ik::Args),
+    /// Fit the work-object frame (base_from_object) to measured point pairs.
+    Register(cmd::register::Args),
+    /// Apply a transform (e.g. real_from_virtual) to every pose of a path.
+    Transform(cmd::transform::Args),
+    /// real_from_virtual = inverse(base_from_real) * base_from_virtual.
+    Compose(cmd::compose::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +41,9 @@ fn main() -> ExitCode {
         Command::Fk(args) => cmd::fk::run(args),
         Command::Manip(args) => cmd::manip::run(args),
         Command::Ik(args) => cmd::ik::run(args),
+        Command::Register(args) => cmd::register::run(args),
+        Command::Transform(args) => cmd::transform::run(args),
+        Command::Compose(args) => cmd::compose::run(args),
     };
     match result {
         Ok(code) => code,
