@@ -27,6 +27,14 @@ enum Command {
     Manip(cmd::manip::Args),
     /// Inverse kinematics for a target pose or a CSV of targets.
     Ik(cmd::ik::Args),
+    /// Feasibility check of a path (linear moves sampled, closed-loop IK per sample).
+    Check(cmd::check::Args),
+    /// Check and regenerate a path; write joints, poses, report and figures to a directory.
+    Regenerate(cmd::regenerate::Args),
+    /// The whole pipeline: register the work object, transform, check, regenerate, report.
+    Calibrate(cmd::calibrate::Args),
+    /// Choose W0 and mu0 for a robot (and optionally a path).
+    Tune(cmd::tune::Args),
     /// Fit the work-object frame (base_from_object) to measured point pairs.
     Register(cmd::register::Args),
     /// Apply a transform (e.g. real_from_virtual) to every pose of a path.
@@ -41,6 +49,10 @@ fn main() -> ExitCode {
         Command::Fk(args) => cmd::fk::run(args),
         Command::Manip(args) => cmd::manip::run(args),
         Command::Ik(args) => cmd::ik::run(args),
+        Command::Check(args) => cmd::check::run(args),
+        Command::Regenerate(args) => cmd::regenerate::run(args),
+        Command::Calibrate(args) => cmd::calibrate::run(args),
+        Command::Tune(args) => cmd::tune::run(args),
         Command::Register(args) => cmd::register::run(args),
         Command::Transform(args) => cmd::transform::run(args),
         Command::Compose(args) => cmd::compose::run(args),

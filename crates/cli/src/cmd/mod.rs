@@ -1,8 +1,12 @@
 //! One module per subcommand.
 
+pub mod calibrate;
+pub mod check;
 pub mod compose;
 pub mod fk;
 pub mod ik;
 pub mod manip;
+pub mod regenerate;
 pub mod register;
 pub mod transform;
+pub mod tune;

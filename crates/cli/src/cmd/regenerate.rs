@@ -1,0 +1,48 @@
+//! `robocal regenerate`: the check plus the regenerated path and all outputs in a directory.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+
+use super::check::{
+    CheckOptions, exit_code, read_path, report_of, robot_with_tool, run_check, write_outputs,
+};
+
+/// Arguments of `robocal regenerate`.
+///
+/// Writes joints.csv, poses.csv, regenerated_path.csv, report.json and the SVG figures
+/// (path.svg, deviation.svg, manipulability.svg, joints.svg) into --out, all or nothing.
+/// Exit code 0 when the path is feasible, 1 when it is not, 2 on bad input.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
+    #[arg(long)]
+    robot: String,
+    /// Path CSV in the robot base frame: x,y,z,u,v,w[,move][,tag][,speed].
+    #[arg(long)]
+    path: PathBuf,
+    /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    tool: Option<String>,
+    /// Output directory (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    check: CheckOptions,
+}
+
+/// Runs `robocal regenerate`.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let robot = robot_with_tool(&args.robot, args.tool.as_deref())?;
+    let params = args.check.params()?;
+    let units = args.check.units()?;
+    let path = read_path(&args.path, units)?;
+    let start = args.check.start(&robot)?;
+    let search = run_check(&robot, &path, start.as_deref(), &args.check, &params)?;
+    let report = report_of(&search, &robot);
+    write_outputs(&args.out, &search.chosen, &report, &robot, units)?;
+    print!("{}", report.summary());
+    println!("  outputs written to {}", args.out.display());
+    Ok(exit_code(&report))
+}
