@@ -11,9 +11,10 @@
 //!    candidate `mu0` (a logarithmic grid) and take the *smallest* `mu0` whose largest joint step
 //!    between samples stays within `max_joint_step_rad`: the least damping (hence the least
 //!    deviation) that still keeps the motion smooth. The probe is the user's path when given;
-//!    otherwise a 100 mm linear move through the least manipulable of the workspace samples,
-//!    along the task direction that configuration cannot move in (the left singular vector of
-//!    its smallest singular value), which is the hardest case for the damping.
+//!    otherwise a 50 mm linear move into the least manipulable of the workspace samples and
+//!    back out, along the task direction that configuration cannot move in (the left singular
+//!    vector of its smallest singular value), from the side the robot can reach: the hardest
+//!    case for the damping.
 //!
 //! The trade-off table (per `mu0`: largest joint step, largest deviation, feasibility) is
 //! returned so that a user can pick another point on it.
@@ -83,7 +84,8 @@ pub struct TuneResult {
     pub w_quantiles: Vec<(f64, f64)>,
     /// The chosen `mu0`.
     pub mu0: f64,
-    /// Whether some candidate kept the joint step within the limit (else `mu0` is the largest).
+    /// Whether some candidate kept the joint step within the limit (else `mu0` is the candidate
+    /// with the smallest joint step).
     pub mu0_meets_joint_step: bool,
     /// Per candidate `mu0`.
     pub tradeoff: Vec<TradeoffRow>,
@@ -160,19 +162,26 @@ fn probe_path(robot: &Robot, q_singular: &[f64], params: &Params) -> Result<(Pat
             UnitQuaternion::from_scaled_axis(rot * t) * center.rotation,
         )
     };
-    let start_pose = at(-1.0);
-    let start = solve_far(
-        robot,
-        &params.default_rule(),
-        params,
-        &start_pose,
-        q_singular,
-    )?
-    .q;
+    // Near the workspace boundary the lost direction points out of reach on one side: start
+    // on the side the robot reaches, go into the singular pose and back out.
+    let rule = params.default_rule();
+    let mut best: Option<(f64, Isometry3<f64>, Vec<f64>)> = None;
+    for side in [-1.0, 1.0] {
+        let pose = at(side);
+        let sol = solve_far(robot, &rule, params, &pose, q_singular)?;
+        if best.as_ref().is_none_or(|b| sol.position_error_m < b.0) {
+            best = Some((sol.position_error_m, pose, sol.q));
+        }
+    }
+    let (_, start_pose, start) = best.ok_or_else(|| PathError::InvalidParameter {
+        name: "probe",
+        reason: "no probe start".into(),
+    })?;
     Ok((
         Path::new(vec![
             Waypoint::linear(start_pose),
-            Waypoint::linear(at(1.0)),
+            Waypoint::linear(center),
+            Waypoint::linear(start_pose),
         ]),
         start,
     ))
@@ -275,8 +284,13 @@ pub fn tune(
         .find(|r| r.max_joint_step_rad <= params.max_joint_step_rad);
     let (mu0, ok) = match meets {
         Some(r) => (r.mu0, true),
+        // No candidate meets the limit: the one with the smallest joint step (the first of
+        // equals, i.e. the least damping among them).
         None => (
-            config.mu0_candidates[config.mu0_candidates.len() - 1],
+            tradeoff
+                .iter()
+                .min_by(|a, b| a.max_joint_step_rad.total_cmp(&b.max_joint_step_rad))
+                .map_or(config.mu0_candidates[0], |r| r.mu0),
             false,
         ),
     };

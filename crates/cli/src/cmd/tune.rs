@@ -94,7 +94,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         );
     } else {
         println!(
-            "mu0 = {:.4}: no candidate kept the joint step within {:.2} deg; this is the largest tried",
+            "mu0 = {:.4}: no candidate kept the joint step within {:.2} deg; this one gives the smallest joint step",
             result.mu0, args.check.max_joint_step_deg
         );
     }
