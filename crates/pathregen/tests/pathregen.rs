@@ -108,15 +108,14 @@ fn singular_pose_is_flagged_and_step_bounded() {
         "damped joint step {} rad per 1 mm sample",
         v.max_joint_step_rad
     );
-    // With damping disabled (mu0 tiny), the same path jumps.
-    let undamped = Params {
-        mu0: 1e-6,
-        ..params.clone()
-    };
-    let v2 = follow_path(&robot, &path, &start, &undamped)
-        .unwrap()
-        .verdict();
-    assert!(v2.max_joint_step_rad > v.max_joint_step_rad);
+    // Where the damping acts, the path is approximated, not abandoned: the deviation in the
+    // singular regions stays within the allowed maximum.
+    for r in &v.singular_regions {
+        assert!(
+            r.max_position_deviation_m <= params.max_deviation_position_m,
+            "{r:?}"
+        );
+    }
 }
 
 #[test]
