@@ -161,16 +161,25 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
             self.local.check_seed(s)?;
         }
         let t0 = self.config.time_budget.map(|_| Instant::now());
-        let mut rng = ChaCha8Rng::seed_from_u64(self.config.rng_seed);
+        // Seeded on the first restart only: a solve that converges from its seed never pays
+        // for the ChaCha key setup.
+        let mut rng: Option<ChaCha8Rng> = None;
         let wanted = match self.config.selection {
             Selection::First => 1,
             Selection::ClosestToSeed { solutions } | Selection::MostManipulable { solutions } => {
                 solutions
             }
         };
-        let reference: Vec<f64> = match seed {
-            Some(s) => s.to_vec(),
-            None => self.local.default_seed(),
+        // Only the closest-to-seed selection needs a reference; borrow the seed when there
+        // is one.
+        let default_reference;
+        let reference: &[f64] = match (seed, self.config.selection) {
+            (Some(s), _) => s,
+            (None, Selection::ClosestToSeed { .. }) => {
+                default_reference = self.local.default_seed();
+                &default_reference
+            }
+            (None, _) => &[],
         };
         let mut found = 0;
         let mut best_value = f64::INFINITY; // smaller is better
@@ -192,6 +201,8 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
             match (attempts, seed) {
                 (0, Some(s)) => self.start.copy_from_slice(s),
                 _ => {
+                    let rng =
+                        rng.get_or_insert_with(|| ChaCha8Rng::seed_from_u64(self.config.rng_seed));
                     for k in 0..self.start.len() {
                         self.start[k] = rng.random_range(self.sample_lo[k]..=self.sample_hi[k]);
                     }
@@ -212,7 +223,7 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
                         .local
                         .best
                         .iter()
-                        .zip(&reference)
+                        .zip(reference)
                         .map(|(a, b)| (a - b) * (a - b))
                         .sum::<f64>(),
                     Selection::MostManipulable { .. } => -IkSolver::robot(&self.local)
