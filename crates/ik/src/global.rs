@@ -9,9 +9,9 @@ use rand_chacha::ChaCha8Rng;
 use robocal_kinematics::Robot;
 
 use crate::error::{IkError, Result};
-use crate::rules::StepRule;
+use crate::rules::{LevenbergMarquardt, StepRule};
 use crate::solution::{IkSolution, Termination};
-use crate::solver::{IkConfig, IkSolver, IterativeSolver, JointLimitPolicy};
+use crate::solver::{Abandon, IkConfig, IkSolver, IterativeSolver, JointLimitPolicy};
 
 /// Which converged solution a global solve returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -78,6 +78,8 @@ pub struct GlobalSolver<R> {
     sample_hi: Vec<f64>,
     start: Vec<f64>,
     chosen: Vec<f64>,
+    /// Name override (the default `global` solver).
+    label: Option<&'static str>,
 }
 
 impl<R: StepRule> GlobalSolver<R> {
@@ -132,6 +134,7 @@ impl<R: StepRule> GlobalSolver<R> {
             sample_hi,
             start: vec![0.0; n],
             chosen: vec![0.0; n],
+            label: None,
         })
     }
 
@@ -146,9 +149,33 @@ impl<R: StepRule> GlobalSolver<R> {
     }
 }
 
+impl GlobalSolver<LevenbergMarquardt> {
+    /// The default `global` solver: [`LevenbergMarquardt`] with `lambda = 0.1`, `w_N = 1e-7`
+    /// (see [`LevenbergMarquardt::with_error_scale`]), and early abandonment of attempts that
+    /// do not halve their error score within 5 iterations (TRAC-IK's idea: a restart from a
+    /// fresh random seed is cheaper than a slow attempt). Reports its name as `global`.
+    ///
+    /// # Errors
+    /// As [`GlobalSolver::new`].
+    pub fn default_global(robot: Robot, config: GlobalConfig) -> Result<Self> {
+        let rule =
+            LevenbergMarquardt::new(1e-7, nalgebra::Vector6::repeat(1.0)).with_error_scale(0.1);
+        let mut solver = GlobalSolver::new(robot, rule, config)?;
+        solver.local.abandon = Some(Abandon {
+            window: 5,
+            ratio: 0.5,
+        });
+        solver.label = Some("global");
+        Ok(solver)
+    }
+}
+
 impl<R: StepRule> IkSolver for GlobalSolver<R> {
     fn name(&self) -> String {
-        format!("global-{}", self.local.rule().name())
+        match self.label {
+            Some(label) => label.to_string(),
+            None => format!("global-{}", self.local.rule().name()),
+        }
     }
 
     fn robot(&self) -> &Robot {

@@ -81,10 +81,14 @@ pub const SOLVER_NAMES: [(&str, &str); 10] = [
         "lm",
         "Levenberg-Marquardt, error-based damping (Sugihara 2011)",
     ),
-    ("global", "default: random restarts around lm"),
+    (
+        "global",
+        "default: random restarts around lm (lambda = 0.1), hopeless attempts abandoned early",
+    ),
 ];
 
-/// The rule behind `global` (see [`SOLVER_NAMES`]).
+/// The rule behind `global` (see [`SOLVER_NAMES`]): [`LevenbergMarquardt`], tuned as
+/// [`GlobalSolver::default_global`] states.
 pub const DEFAULT_GLOBAL_RULE: &str = "lm";
 
 /// A step rule by name, with the parameters [`SOLVER_NAMES`] states.
@@ -133,12 +137,7 @@ pub fn build_solver(
     global: GlobalConfig,
 ) -> Result<Box<dyn IkSolver + Send>> {
     if name == "global" {
-        return build_solver(
-            &format!("global-{DEFAULT_GLOBAL_RULE}"),
-            robot,
-            local,
-            global,
-        );
+        return Ok(Box::new(GlobalSolver::default_global(robot, global)?));
     }
     if let Some(rule) = name.strip_prefix("global-") {
         let rule = rule_by_name(rule).map_err(|_| unknown_solver(name))?;

@@ -243,7 +243,8 @@ fn min_singular_value(jjt: &Sym6) -> f64 {
 }
 
 /// The shared DLS core: solves `(A + mu^2 I) y = Psi e` with `A = Psi J W^-1 J^T Psi^T` by a
-/// 6x6 Cholesky and writes `dq = W^-1 J^T Psi^T y`.
+/// 6x6 Cholesky and writes `dq = W^-1 J^T Psi^T y`. The half squared error handed to the
+/// damping rule is multiplied by `error_scale` (1 except for a scaled LM).
 ///
 /// Without weights and with `mu^2 = 0` the factor of `J J^T` that gives `W` is reused for the
 /// solve; otherwise `A + mu^2 I` is factorised once more (a hand-written fixed-size
@@ -254,7 +255,7 @@ fn damped_step(
     e: &Vector6<f64>,
     psi: Option<&Matrix6<f64>>,
     w_inv: Option<&[f64]>,
-    damping: &Damping,
+    (damping, error_scale): (&Damping, f64),
     dq: &mut [f64],
 ) -> Result<StepInfo> {
     let jjt = weighted_jjt(j, None);
@@ -283,7 +284,7 @@ fn damped_step(
         Some(p) => p * e,
         None => *e,
     };
-    let mu2 = damping.mu_squared(w, sigma_min, 0.5 * e_w.norm_squared());
+    let mu2 = damping.mu_squared(w, sigma_min, error_scale * 0.5 * e_w.norm_squared());
     let chol = match (mu2 == 0.0, &weighted) {
         (true, None) => chol_plain,
         (_, Some(a)) => cholesky6(a, mu2),
@@ -575,7 +576,7 @@ impl StepRule for Dls {
         self.damping.validate()
     }
     fn step(&self, j: &Matrix6xX<f64>, e: &Vector6<f64>, dq: &mut [f64]) -> Result<StepInfo> {
-        damped_step(self.name(), j, e, None, None, &self.damping, dq)
+        damped_step(self.name(), j, e, None, None, (&self.damping, 1.0), dq)
     }
 }
 
@@ -694,7 +695,7 @@ impl StepRule for WeightedDls {
             e,
             self.psi.as_ref(),
             self.w_inv.as_deref(),
-            &self.damping,
+            (&self.damping, 1.0),
             dq,
         )
     }
@@ -797,7 +798,8 @@ impl StepRule for Sdls {
 
 /// Levenberg-Marquardt with error-based damping (Sugihara 2011), robust from far-away seeds:
 ///
-/// `dq = (J^T W_E J + W_N)^-1 J^T W_E e`, `W_N = (E + w_N) I`, `E = 1/2 e^T W_E e`,
+/// `dq = (J^T W_E J + W_N)^-1 J^T W_E e`, `W_N = (lambda E + w_N) I`, `E = 1/2 e^T W_E e`
+/// (`lambda = 1` unless set with [`LevenbergMarquardt::with_error_scale`]),
 ///
 /// evaluated in the equivalent 6x6 form `dq = J^T W_E^(1/2) (W_E^(1/2) J J^T W_E^(1/2) +
 /// (E + w_N) I)^-1 W_E^(1/2) e` (so it shares the DLS Cholesky core). The damping vanishes as
@@ -809,6 +811,7 @@ pub struct LevenbergMarquardt {
     /// Diagonal of `W_E` (error weights), entries `> 0`.
     pub error_weights: Vector6<f64>,
     sqrt_we: Option<Matrix6<f64>>,
+    error_scale: f64,
 }
 
 impl LevenbergMarquardt {
@@ -820,7 +823,25 @@ impl LevenbergMarquardt {
             bias,
             error_weights,
             sqrt_we,
+            error_scale: 1.0,
         }
+    }
+
+    /// The same rule with `W_N = (lambda E + w_N) I` (Sugihara: `lambda = 1`). A `lambda < 1`
+    /// damps less far from the target, so fewer, longer steps: `lambda = 0.1` (with `w_N`
+    /// divided by 10) is what the default `global` solver uses. Note that uniform error weights
+    /// `W_E = c I` do not have this effect: they scale `E` and the normal matrix alike.
+    /// Non-finite or non-positive values leave the rule unchanged (`lambda = 1`).
+    pub fn with_error_scale(mut self, lambda: f64) -> Self {
+        if lambda.is_finite() && lambda > 0.0 {
+            self.error_scale = lambda;
+        }
+        self
+    }
+
+    /// `lambda` of [`LevenbergMarquardt::with_error_scale`].
+    pub fn error_scale(&self) -> f64 {
+        self.error_scale
     }
 }
 
@@ -850,7 +871,7 @@ impl StepRule for LevenbergMarquardt {
             e,
             self.sqrt_we.as_ref(),
             None,
-            &Damping::ErrorBased { bias: self.bias },
+            (&Damping::ErrorBased { bias: self.bias }, self.error_scale),
             dq,
         )
     }

@@ -152,6 +152,24 @@ pub struct IterativeSolver<R> {
     q: Vec<f64>,
     dq: Vec<f64>,
     pub(crate) best: Vec<f64>,
+    /// Early abandonment of hopeless attempts (set by the global solver only).
+    pub(crate) abandon: Option<Abandon>,
+}
+
+/// When an attempt is given up before `max_iterations`: at iteration `k >= window`, if the
+/// score `max(pe / tol_p, re / tol_r)` is not below `ratio` times the score `window` iterations
+/// earlier, the attempt is not converging at a useful rate and a restart is cheaper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Abandon {
+    /// Iterations over which progress is judged (at most [`Abandon::MAX_WINDOW`]).
+    pub window: usize,
+    /// Required reduction of the score over `window` iterations, in `(0, 1]`.
+    pub ratio: f64,
+}
+
+impl Abandon {
+    /// Longest window (the score history lives on the stack).
+    pub const MAX_WINDOW: usize = 8;
 }
 
 impl<R: StepRule> IterativeSolver<R> {
@@ -182,6 +200,7 @@ impl<R: StepRule> IterativeSolver<R> {
             q: vec![0.0; n],
             dq: vec![0.0; n],
             best: vec![0.0; n],
+            abandon: None,
         })
     }
 
@@ -271,6 +290,10 @@ impl<R: StepRule> IterativeSolver<R> {
         let mut max_mu = 0.0_f64;
         let mut termination = Termination::MaxIterations;
         let mut iterations = 0;
+        let abandon = self
+            .abandon
+            .map(|a| (a.window.clamp(1, Abandon::MAX_WINDOW), a.ratio));
+        let mut history = [f64::INFINITY; Abandon::MAX_WINDOW];
         loop {
             let tcp = match cfg.error_measure {
                 ErrorMeasure::Geometric => self.robot.fk_jacobian_into(&self.q, &mut self.jacobian),
@@ -320,6 +343,14 @@ impl<R: StepRule> IterativeSolver<R> {
             }
             if iterations >= cfg.max_iterations {
                 break;
+            }
+            if let Some((window, ratio)) = abandon {
+                let slot = iterations % window;
+                if iterations >= window && score > ratio * history[slot] {
+                    termination = Termination::Stalled;
+                    break;
+                }
+                history[slot] = score;
             }
             let e = match cfg.error_measure {
                 ErrorMeasure::Geometric => e_geo,

@@ -553,3 +553,64 @@ fn global_solver_is_deterministic_and_selection_works() {
         (0, Termination::TimeBudget)
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// The default `global` solver (LM with lambda = 0.1 and early abandonment) converges from
+    /// random seeds on every robot, its answer passes the FK re-check, and it is deterministic:
+    /// the same call twice gives the same joints, iterations and restarts.
+    #[test]
+    fn default_global_converges_and_is_deterministic(
+        seed in 0_u64..1_000_000,
+        robot_idx in 0_usize..4,
+    ) {
+        let robot = builtin(ROBOTS[robot_idx]).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let config = GlobalConfig::default();
+        let mut solver = build_solver("global", robot.clone(), IkConfig::default(), config).unwrap();
+        prop_assert_eq!(solver.name(), "global");
+        for _ in 0..5 {
+            let q_star = random_q(&robot, &mut rng);
+            let start = random_q(&robot, &mut rng);
+            let target = robot.fk(&q_star).unwrap();
+            let first = solver.attempt(&target, Some(&start)).unwrap();
+            prop_assert!(first.converged, "{}: {:?}", ROBOTS[robot_idx], first.termination);
+            recheck(&robot, &target, &first.q, &config.local);
+            let again = solver.attempt(&target, Some(&start)).unwrap();
+            prop_assert_eq!(&first.q, &again.q);
+            prop_assert_eq!((first.iterations, first.restarts), (again.iterations, again.restarts));
+        }
+    }
+}
+
+/// Early abandonment gives up on slow attempts: over the same random-seed problems the default
+/// `global` solver restarts at least once before its attempt budget of 25 iterations runs out
+/// (an attempt shorter than 25 iterations that did not converge), and spends fewer iterations
+/// in total than restarts around the plain Sugihara LM with full-length attempts.
+#[test]
+fn early_abandonment_shortens_hopeless_attempts() {
+    let robot = builtin("indy7").unwrap();
+    let config = GlobalConfig::default();
+    let mut fast = build_solver("global", robot.clone(), IkConfig::default(), config).unwrap();
+    let mut plain = build_solver("global-lm", robot.clone(), IkConfig::default(), config).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut fast_iterations, mut plain_iterations, mut short_restart) = (0, 0, false);
+    for _ in 0..100 {
+        let q_star = random_q(&robot, &mut rng);
+        let start = random_q(&robot, &mut rng);
+        let target = robot.fk(&q_star).unwrap();
+        let a = fast.attempt(&target, Some(&start)).unwrap();
+        let b = plain.attempt(&target, Some(&start)).unwrap();
+        assert!(a.converged && b.converged);
+        fast_iterations += a.iterations;
+        plain_iterations += b.iterations;
+        // Every abandoned attempt took fewer than the 25 allowed iterations.
+        short_restart |= a.restarts > 0 && a.iterations < 25 * a.restarts;
+    }
+    assert!(short_restart, "no attempt was abandoned early");
+    assert!(
+        fast_iterations < plain_iterations,
+        "global {fast_iterations} iterations, global-lm {plain_iterations}"
+    );
+}
