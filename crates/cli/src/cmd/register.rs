@@ -122,7 +122,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
 }
 
 /// Reads the pairs CSV into base and object points (metres).
-fn read_pairs(path: &Path, unit: LengthUnit) -> Result<(Vec<Point3<f64>>, Vec<Point3<f64>>)> {
+/// Base points and object points, metres.
+type PointLists = (Vec<Point3<f64>>, Vec<Point3<f64>>);
+
+fn read_pairs(path: &Path, unit: LengthUnit) -> Result<PointLists> {
     let names = [
         "base_x", "base_y", "base_z", "object_x", "object_y", "object_z",
     ];
