@@ -33,7 +33,8 @@ pub struct IkReportArgs {
     pub no_docs: bool,
 }
 
-/// Every solver name of the report: each rule alone, then each rule with restarts.
+/// Every solver name of the report: each rule alone, then each rule with restarts, then the
+/// default `global`.
 fn solver_names() -> Vec<String> {
     let mut names: Vec<String> = SOLVER_NAMES
         .iter()
@@ -46,6 +47,8 @@ fn solver_names() -> Vec<String> {
             .filter(|(n, _)| *n != "global" && *n != "transpose")
             .map(|(n, _)| format!("global-{n}")),
     );
+    // The default solver last: restarts around a tuned LM with early abandonment.
+    names.push("global".to_string());
     names
 }
 
@@ -93,7 +96,9 @@ pub fn run(args: IkReportArgs, root: PathBuf) -> Result<ExitCode> {
          tolerance {:e} m / {:e} rad, re-checked with FK; time per solve with \
          `std::time::Instant`, one thread. Single-attempt solvers: at most {} iterations from \
          the seed. `global-*`: the seed first, then uniform random restarts, at most {} \
-         iterations per attempt and {} attempts. `random`: seeds uniform within the limits; \
+         iterations per attempt and {} attempts. `global` (the default solver): the same \
+         restarts around LM with `lambda = 0.1`, attempts abandoned when their error score \
+         does not halve within 5 iterations. `random`: seeds uniform within the limits; \
          `tracking`: target joints plus N(0, 0.05 rad) noise.\n",
         args.targets,
         args.rng_seed,
