@@ -4,7 +4,7 @@
 //! together at model construction, so one FK evaluation is `n` sine/cosine pairs and `n + 1`
 //! 3x4 matrix products, with no heap allocation.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX};
 
 use crate::error::{KinematicsError, Result};
 use crate::frame::Frame;
@@ -78,23 +78,35 @@ impl Robot {
         }
     }
 
+    /// The joint angles' sines and cosines, computed before the chain (they do not depend on
+    /// it, so they overlap instead of each waiting for a frame product); `None` for chains
+    /// longer than the stack buffer.
+    #[inline(always)]
+    fn sin_cos_ahead(&self, q: &[f64]) -> Option<[(f64, f64); MAX_STACK_JOINTS]> {
+        if q.len() > MAX_STACK_JOINTS {
+            return None;
+        }
+        let mut sc = [(0.0, 1.0); MAX_STACK_JOINTS];
+        for (i, &value) in q.iter().enumerate() {
+            sc[i] = (value + self.offsets[i]).sin_cos();
+        }
+        Some(sc)
+    }
+
     #[inline]
     fn fk_flange_frame(&self, q: &[f64]) -> Result<Frame> {
         self.check_joints(q)?;
         let mut t = self.fixed[0];
-        if q.len() <= MAX_STACK_JOINTS {
-            // The sines and cosines do not depend on the chain: computing them first lets them
-            // overlap instead of waiting for each frame product.
-            let mut sc = [(0.0, 1.0); MAX_STACK_JOINTS];
-            for (i, &value) in q.iter().enumerate() {
-                sc[i] = (value + self.offsets[i]).sin_cos();
+        match self.sin_cos_ahead(q) {
+            Some(sc) => {
+                for (i, &value) in q.iter().enumerate() {
+                    self.advance_with(&mut t, i, value, sc[i]);
+                }
             }
-            for (i, &value) in q.iter().enumerate() {
-                self.advance_with(&mut t, i, value, sc[i]);
-            }
-        } else {
-            for (i, &value) in q.iter().enumerate() {
-                self.advance(&mut t, i, value);
+            None => {
+                for (i, &value) in q.iter().enumerate() {
+                    self.advance(&mut t, i, value);
+                }
             }
         }
         Ok(t)
@@ -183,30 +195,41 @@ impl Robot {
             *jacobian = Matrix6xX::zeros(n);
         }
         let mut t = self.fixed[0];
+        let sc = self.sin_cos_ahead(q);
+        let cols = jacobian.as_mut_slice();
         for (i, &value) in q.iter().enumerate() {
             // Joint axis and origin (before the motion; neither changes under it, except the
-            // origin of a prismatic joint, whose column does not use it).
-            let mut col = jacobian.column_mut(i);
-            col.fixed_rows_mut::<3>(0).copy_from(&t.p());
-            col.fixed_rows_mut::<3>(3).copy_from(&t.z());
-            self.advance(&mut t, i, value);
+            // origin of a prismatic joint, whose column does not use it). Column-major storage:
+            // column i is cols[6i..6i + 6].
+            let col = &mut cols[6 * i..6 * i + 6];
+            for r in 0..3 {
+                col[r] = t.m[r][3];
+                col[3 + r] = t.m[r][2];
+            }
+            match &sc {
+                Some(sc) => self.advance_with(&mut t, i, value, sc[i]),
+                None => self.advance(&mut t, i, value),
+            }
         }
-        let tcp = t.mul(&self.tool).to_iso();
-        let p_tcp = tcp.translation.vector;
-        for i in 0..n {
-            let mut col = jacobian.column_mut(i);
-            let p: Vector3<f64> = col.fixed_rows::<3>(0).into_owned();
-            let z: Vector3<f64> = col.fixed_rows::<3>(3).into_owned();
+        let tcp_frame = t.mul(&self.tool);
+        let p_tcp = [tcp_frame.m[0][3], tcp_frame.m[1][3], tcp_frame.m[2][3]];
+        for (i, col) in cols.chunks_exact_mut(6).enumerate().take(n) {
+            let [px, py, pz, zx, zy, zz] = [col[0], col[1], col[2], col[3], col[4], col[5]];
             match self.kinds[i] {
                 JointKind::Revolute => {
-                    col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(p_tcp - p)));
+                    // z x (p_tcp - p)
+                    let (dx, dy, dz) = (p_tcp[0] - px, p_tcp[1] - py, p_tcp[2] - pz);
+                    col[0] = zy * dz - zz * dy;
+                    col[1] = zz * dx - zx * dz;
+                    col[2] = zx * dy - zy * dx;
                 }
                 JointKind::Prismatic => {
-                    col.fixed_rows_mut::<3>(0).copy_from(&z);
-                    col.fixed_rows_mut::<3>(3).fill(0.0);
+                    col[..3].copy_from_slice(&[zx, zy, zz]);
+                    col[3..].fill(0.0);
                 }
             }
         }
+        let tcp = tcp_frame.to_iso();
         Ok(tcp)
     }
 

@@ -3,7 +3,7 @@
 //! nalgebra's generic small-matrix products do not unroll into straight-line code as well as
 //! these hand-written ones; FK spends most of its time here and in `sin_cos`.
 
-use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3};
 
 /// `[R | p]` in row-major order: `m[r][c]` for `c < 3` is `R[(r, c)]`, `m[r][3]` is `p[r]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,18 +102,6 @@ impl Frame {
         for row in self.m.iter_mut() {
             row[3] += row[2] * d;
         }
-    }
-
-    /// The z axis (third column of `R`).
-    #[inline(always)]
-    pub(crate) fn z(&self) -> Vector3<f64> {
-        Vector3::new(self.m[0][2], self.m[1][2], self.m[2][2])
-    }
-
-    /// The origin.
-    #[inline(always)]
-    pub(crate) fn p(&self) -> Vector3<f64> {
-        Vector3::new(self.m[0][3], self.m[1][3], self.m[2][3])
     }
 }
 
