@@ -53,7 +53,7 @@ pub fn run(ctx: &Context) -> anyhow::Result<Scenario> {
             fmt_num(m_printed[(r, 1)]),
             fmt_num(m_printed[(r, 2)])
         ));
-        row.label = format!("R_T_V row {}", r + 1);
+        row.label = format!("row {} of R_T_V", r + 1);
         rows.push(row);
     }
     let t_ours = ours.translation();
@@ -68,7 +68,7 @@ pub fn run(ctx: &Context) -> anyhow::Result<Scenario> {
             fmt_num(t_printed.y * 1e3),
             fmt_num(t_printed.z * 1e3)
         ));
-    row.label = "R_T_V translation".into();
+    row.label = "row 1-3 of R_T_V, translation column".into();
     rows.push(row);
     let (sw_rot, sw_t) = max_dev(&swapped.to_matrix4(), &m_printed);
     let (rg_rot, rg_t) = max_dev(&rigid.to_matrix4(), &m_printed);

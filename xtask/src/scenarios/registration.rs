@@ -80,7 +80,7 @@ pub fn run(ctx: &Context) -> anyhow::Result<Scenario> {
             fmt_num(thesis_l[(r, 1)]),
             fmt_num(thesis_l[(r, 2)])
         ));
-        row.label = format!("B_T_R row {}", r + 1);
+        row.label = format!("row {} of B_T_R", r + 1);
         rows.push(row);
     }
     let t_dev = affine.transform.translation() - printed.translation();
@@ -89,7 +89,7 @@ pub fn run(ctx: &Context) -> anyhow::Result<Scenario> {
         mm3(affine.transform.translation()),
         mm3(printed.translation())
     ));
-    row.label = "B_T_R translation".into();
+    row.label = "row 1-3 of B_T_R, translation column".into();
     rows.push(row);
 
     let d = &affine.diagnostics;
