@@ -112,7 +112,9 @@ fn read_numeric_csv(path: &Path, width: usize, what: &str) -> Result<Vec<(u64, V
         if record.iter().all(|f| f.is_empty()) {
             continue;
         }
-        let header = idx == 0 && record.get(0).is_some_and(|f| f.parse::<f64>().is_err());
+        // Only a first row without any number is a header: a typo in the first data row
+        // (`4O0,0,600,...`) must be an error, not a silently dropped target.
+        let header = idx == 0 && record.iter().all(|f| f.parse::<f64>().is_err());
         if header {
             continue;
         }
