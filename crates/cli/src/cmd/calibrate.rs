@@ -50,6 +50,7 @@ fn read_pairs(file: &FsPath, to_m: f64) -> Result<PointPairs> {
         .with_context(|| format!("cannot read pairs file {}", file.display()))?;
     let mut base = Vec::new();
     let mut object = Vec::new();
+    let mut seen_row = false;
     for (idx, line) in text.lines().enumerate() {
         let line_no = idx + 1;
         let trimmed = line.trim();
@@ -57,8 +58,12 @@ fn read_pairs(file: &FsPath, to_m: f64) -> Result<PointPairs> {
             continue;
         }
         let fields: Vec<&str> = trimmed.split(',').map(str::trim).collect();
-        if base.is_empty() && fields.first().is_some_and(|f| f.parse::<f64>().is_err()) {
-            continue; // header
+        // Only the first row, and only if it holds no number, is a header: a typo in a data
+        // row (`1O,2,3,...`) must be an error, not a silently dropped pair.
+        let first_row = !seen_row;
+        seen_row = true;
+        if first_row && fields.iter().all(|f| f.parse::<f64>().is_err()) {
+            continue;
         }
         if fields.len() != 6 {
             bail!(

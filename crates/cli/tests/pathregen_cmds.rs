@@ -1,0 +1,696 @@
+//! End-to-end tests of `robocal check`, `robocal regenerate`, `robocal calibrate` and
+//! `robocal tune`. The test paths are made from `robocal fk` of joint vectors far from the
+//! Indy 7's singularities, so that a feasible verdict is known in advance.
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Runs the binary; returns (exit code, stdout, stderr).
+fn robocal(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_robocal"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+/// A fresh, uniquely named directory under the system temp dir, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> Self {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!(
+            "robocal-pathregen-cmds-{}-{tag}-{n}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Self(dir)
+    }
+
+    fn file(&self, name: &str, contents: &str) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, contents).unwrap();
+        p
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Joint vectors (deg) well inside the limits, elbow bent, wrist not straight.
+const Q: [[f64; 6]; 3] = [
+    [10.0, -20.0, -60.0, 10.0, -50.0, 20.0],
+    [15.0, -25.0, -55.0, 12.0, -45.0, 25.0],
+    [20.0, -15.0, -65.0, 5.0, -55.0, 30.0],
+];
+const START: &str = "10,-20,-60,10,-50,20";
+
+/// `x,y,z,u,v,w` (mm, deg) of the flange at `q_deg`, via `robocal fk`.
+fn pose_of(q_deg: &[f64]) -> [f64; 6] {
+    let q: Vec<String> = q_deg.iter().map(|v| format!("{v}")).collect();
+    let (code, out, err) = robocal(&["fk", "--robot", "indy7", "--joints", &q.join(","), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    [
+        f(&doc["position_m"][0]) * 1e3,
+        f(&doc["position_m"][1]) * 1e3,
+        f(&doc["position_m"][2]) * 1e3,
+        f(&doc["rpy_deg"][0]),
+        f(&doc["rpy_deg"][1]),
+        f(&doc["rpy_deg"][2]),
+    ]
+}
+
+fn row(p: &[f64; 6], rest: &str) -> String {
+    let v: Vec<String> = p.iter().map(|x| format!("{x}")).collect();
+    format!("{},{rest}\n", v.join(","))
+}
+
+/// The feasible path: a joint move to the start pose, then two linear moves, the first one
+/// tagged as an approach segment.
+fn feasible_path(offset_mm: [f64; 3]) -> String {
+    let mut text = String::from("x,y,z,u,v,w,move,tag\n");
+    for (q, rest) in Q.iter().zip(["J,", "L,approach", "L,process"]) {
+        let mut p = pose_of(q);
+        for k in 0..3 {
+            p[k] -= offset_mm[k];
+        }
+        text.push_str(&row(&p, rest));
+    }
+    text
+}
+
+/// The feasible path's first two waypoints and a joint move to a point 1.4 m out.
+fn unreachable_path() -> String {
+    let mut text = String::from("x,y,z,u,v,w,move,tag\n");
+    text.push_str(&row(&pose_of(&Q[0]), "J,"));
+    text.push_str(&row(&pose_of(&Q[1]), "L,"));
+    text.push_str("1400,40,600,137,40,150,J,\n");
+    text
+}
+
+fn f64_of(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+/// The keys `report.json` promises, with their types.
+fn assert_report_shape(doc: &serde_json::Value, waypoints: usize) {
+    assert!(doc["feasible"].is_boolean());
+    assert!(doc["samples"].as_u64().unwrap() > 0);
+    for key in [
+        "max_position_deviation_m",
+        "max_rotation_deviation_rad",
+        "max_joint_step_rad",
+    ] {
+        assert!(doc[key].as_f64().unwrap() >= 0.0, "{key}");
+    }
+    let segments = doc["segments"].as_array().unwrap();
+    assert_eq!(segments.len(), waypoints - 1);
+    for (i, seg) in segments.iter().enumerate() {
+        assert_eq!(seg["from"], i);
+        assert_eq!(seg["to"], i + 1);
+        assert!(["L", "J"].contains(&seg["move"].as_str().unwrap()));
+        assert!(seg["feasible"].is_boolean());
+        for r in seg["reasons"].as_array().unwrap() {
+            assert!(
+                [
+                    "singular",
+                    "unreachable",
+                    "joint-limit",
+                    "joint-jump",
+                    "deviation"
+                ]
+                .contains(&r.as_str().unwrap()),
+                "{r}"
+            );
+        }
+    }
+    let wps = doc["waypoints"].as_array().unwrap();
+    assert_eq!(wps.len(), waypoints);
+    for (i, w) in wps.iter().enumerate() {
+        assert_eq!(w["index"], i);
+        assert!(f64_of(&w["position_deviation_m"]) >= 0.0);
+        assert!(f64_of(&w["rotation_deviation_rad"]) >= 0.0);
+        assert!(w["feasible"].is_boolean());
+    }
+    for r in doc["singular_regions"].as_array().unwrap() {
+        let (a, b) = (f64_of(&r["start_m"]), f64_of(&r["end_m"]));
+        assert!(0.0 <= a && a <= b, "{r}");
+        assert!(f64_of(&r["min_manipulability"]) >= 0.0);
+    }
+    for a in doc["approach_segments"].as_array().unwrap() {
+        assert!(a["from"].is_u64() && a["to"].is_u64());
+        assert!(f64_of(&a["length_error_m"]) >= 0.0);
+        assert!(f64_of(&a["angle_error_rad"]) >= 0.0);
+        assert!(a["preserved"].is_boolean());
+    }
+}
+
+#[test]
+fn check_reports_a_short_path_far_from_singularities_feasible() {
+    let dir = TempDir::new("feasible");
+    let path = dir.file("path.csv", &feasible_path([0.0; 3]));
+    let (code, out, err) = robocal(&[
+        "check",
+        "--robot",
+        "indy7",
+        "--path",
+        s(&path),
+        "--start-joints",
+        START,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_report_shape(&doc, 3);
+    assert_eq!(doc["feasible"], true);
+    // Every sample within epsilon (default 0.01 mm).
+    assert!(f64_of(&doc["max_position_deviation_m"]) < 1e-5);
+    for seg in doc["segments"].as_array().unwrap() {
+        assert_eq!(seg["feasible"], true);
+        assert!(seg["reasons"].as_array().unwrap().is_empty());
+    }
+    assert_eq!(doc["segments"][0]["move"], "L");
+    assert!(doc["singular_regions"].as_array().unwrap().is_empty());
+    let approach = doc["approach_segments"].as_array().unwrap();
+    assert_eq!(approach.len(), 1);
+    assert_eq!(approach[0]["from"], 0);
+    assert_eq!(approach[0]["to"], 1);
+    assert_eq!(approach[0]["preserved"], true);
+    // The path starts at FK(start): waypoint 0 is met exactly.
+    assert!(f64_of(&doc["waypoints"][0]["position_deviation_m"]) < 1e-9);
+
+    // The human summary says the same, with the same exit code.
+    let (code, out, _) = robocal(&[
+        "check",
+        "--robot",
+        "indy7",
+        "--path",
+        s(&path),
+        "--start-joints",
+        START,
+    ]);
+    assert_eq!(code, 0);
+    assert!(out.starts_with("FEASIBLE"), "{out}");
+}
+
+#[test]
+fn check_reports_an_unreachable_point_infeasible_with_exit_code_1() {
+    let dir = TempDir::new("unreachable");
+    let path = dir.file("path.csv", &unreachable_path());
+    let (code, out, err) = robocal(&[
+        "check",
+        "--robot",
+        "indy7",
+        "--path",
+        s(&path),
+        "--start-joints",
+        START,
+        "--json",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_report_shape(&doc, 3);
+    assert_eq!(doc["feasible"], false);
+    assert_eq!(doc["segments"][0]["feasible"], true);
+    assert_eq!(doc["segments"][1]["feasible"], false);
+    assert_eq!(doc["segments"][1]["move"], "J");
+    let reasons = doc["segments"][1]["reasons"].as_array().unwrap();
+    assert!(reasons.contains(&"unreachable".into()), "{reasons:?}");
+    assert_eq!(doc["waypoints"][2]["feasible"], false);
+    // 1.4 m from the base: at least 0.4 m beyond the Indy 7's reach.
+    assert!(f64_of(&doc["waypoints"][2]["position_deviation_m"]) > 0.3);
+
+    let (code, out, _) = robocal(&[
+        "check",
+        "--robot",
+        "indy7",
+        "--path",
+        s(&path),
+        "--start-joints",
+        START,
+    ]);
+    assert_eq!(code, 1);
+    assert!(out.starts_with("NOT FEASIBLE"), "{out}");
+    assert!(out.contains("unreachable"), "{out}");
+}
+
+/// Runs a command that must fail with exit code 2 and name every needle on stderr.
+fn fails(args: &[&str], needles: &[&str]) {
+    let (code, out, err) = robocal(args);
+    assert_eq!(code, 2, "stdout {out}, stderr {err}");
+    for n in needles {
+        assert!(err.contains(n), "'{n}' not in: {err}");
+    }
+}
+
+/// Bad path files: (file name, body after a good first waypoint, expected `file:line:column`
+/// suffix and message).
+fn bad_paths() -> Vec<(&'static str, String, String)> {
+    let first = row(&pose_of(&Q[0]), "J,");
+    let head = format!("x,y,z,u,v,w,move,tag\n{first}");
+    vec![
+        (
+            "tag.csv",
+            format!("{head}400,0,600,0,0,0,L,foo\n"),
+            "tag.csv:3:8: unknown tag 'foo'".into(),
+        ),
+        (
+            "move.csv",
+            format!("{head}400,0,600,0,0,0,X,\n"),
+            "move.csv:3:7: unknown move type 'X'".into(),
+        ),
+        (
+            "nan.csv",
+            format!("{head}400,0,600,0,NaN,0,L,\n"),
+            "nan.csv:3:5: v is not a finite number".into(),
+        ),
+        (
+            "text.csv",
+            format!("{head}400,0,abc,0,0,0,L,\n"),
+            "text.csv:3:3: z = 'abc' is not a number".into(),
+        ),
+        (
+            "short.csv",
+            format!("{head}400,0,600,0,0\n"),
+            "short.csv:3:6: missing field w".into(),
+        ),
+        (
+            "long.csv",
+            format!("{head}400,0,600,0,0,0,L,,1,2\n"),
+            "long.csv:3:9: too many fields".into(),
+        ),
+    ]
+}
+
+#[test]
+fn check_rejects_bad_path_files_naming_file_line_and_column() {
+    let dir = TempDir::new("badcheck");
+    for (name, text, needle) in bad_paths() {
+        let f = dir.file(name, &text);
+        fails(
+            &[
+                "check",
+                "--robot",
+                "indy7",
+                "--path",
+                s(&f),
+                "--start-joints",
+                START,
+            ],
+            &[&needle],
+        );
+    }
+    fails(
+        &[
+            "check",
+            "--robot",
+            "indy7",
+            "--path",
+            s(&dir.path("missing.csv")),
+        ],
+        &["cannot read path file", "missing.csv"],
+    );
+    let good = dir.file("good.csv", &feasible_path([0.0; 3]));
+    fails(
+        &[
+            "check",
+            "--robot",
+            "indy7",
+            "--path",
+            s(&good),
+            "--start-joints",
+            "1,2,3",
+        ],
+        &["6 joints, got 3"],
+    );
+}
+
+const OUTPUT_FILES: [&str; 8] = [
+    "deviation.svg",
+    "joints.csv",
+    "joints.svg",
+    "manipulability.svg",
+    "path.svg",
+    "poses.csv",
+    "regenerated_path.csv",
+    "report.json",
+];
+
+/// Checks every documented output in `dir` and that it parses; returns report.json.
+fn assert_outputs(dir: &Path, waypoints: usize) -> serde_json::Value {
+    assert_eq!(entries(dir), OUTPUT_FILES, "no other (temp) files either");
+    let read = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&read("report.json")).unwrap();
+    assert_report_shape(&report, waypoints);
+    let samples = report["samples"].as_u64().unwrap() as usize;
+    for (name, first_columns) in [
+        ("joints.csv", "sample,segment,waypoint,path_length_m,"),
+        (
+            "poses.csv",
+            "sample,segment,waypoint,path_length_m,desired_x_mm,",
+        ),
+    ] {
+        let text = read(name);
+        let mut lines = text.lines();
+        let header = lines.next().unwrap();
+        assert!(header.starts_with(first_columns), "{name}: {header}");
+        let width = header.split(',').count();
+        let rows: Vec<&str> = lines.collect();
+        assert_eq!(rows.len(), samples, "{name}: one row per sample");
+        for (k, r) in rows.iter().enumerate() {
+            let fields: Vec<&str> = r.split(',').collect();
+            assert_eq!(fields.len(), width, "{name} row {k}");
+            assert_eq!(fields[0].parse::<usize>().unwrap(), k);
+        }
+    }
+    // joints.csv: sample, segment, waypoint, path length, then one column per joint.
+    assert_eq!(
+        read("joints.csv")
+            .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .count(),
+        4 + 6
+    );
+    // The regenerated path has the input's waypoints and is a path file again.
+    let regen = read("regenerated_path.csv");
+    assert_eq!(regen.lines().count(), 1 + waypoints);
+    for name in OUTPUT_FILES.iter().filter(|n| n.ends_with(".svg")) {
+        let svg = read(name);
+        assert!(
+            svg.contains("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{name}"
+        );
+        assert!(
+            svg.contains("<polyline") || svg.contains("<path"),
+            "{name}: no curve"
+        );
+    }
+    report
+}
+
+#[test]
+fn regenerate_writes_every_documented_file_and_they_parse() {
+    let dir = TempDir::new("regen");
+    let path = dir.file("path.csv", &feasible_path([0.0; 3]));
+    let out = dir.path("out");
+    let (code, stdout, err) = robocal(&[
+        "regenerate",
+        "--robot",
+        "indy7",
+        "--path",
+        s(&path),
+        "--start-joints",
+        START,
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("outputs written to"), "{stdout}");
+    let report = assert_outputs(&out, 3);
+    assert_eq!(report["feasible"], true);
+    // The regenerated path file is readable by `check` and is feasible from the same start.
+    let (code, _, err) = robocal(&[
+        "check",
+        "--robot",
+        "indy7",
+        "--path",
+        s(&out.join("regenerated_path.csv")),
+        "--start-joints",
+        START,
+    ]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn regenerate_of_an_infeasible_path_exits_1_and_still_writes_everything() {
+    let dir = TempDir::new("regen-infeasible");
+    let path = dir.file("path.csv", &unreachable_path());
+    let out = dir.path("out");
+    let (code, _, err) = robocal(&[
+        "regenerate",
+        "--robot",
+        "indy7",
+        "--path",
+        s(&path),
+        "--start-joints",
+        START,
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let report = assert_outputs(&out, 3);
+    assert_eq!(report["feasible"], false);
+}
+
+#[test]
+fn regenerate_with_bad_input_creates_no_output_directory() {
+    let dir = TempDir::new("regen-bad");
+    let out = dir.path("out");
+    for (name, text, needle) in bad_paths() {
+        let f = dir.file(name, &text);
+        fails(
+            &[
+                "regenerate",
+                "--robot",
+                "indy7",
+                "--path",
+                s(&f),
+                "--start-joints",
+                START,
+                "--out",
+                s(&out),
+            ],
+            &[&needle],
+        );
+        assert!(!out.exists(), "{name}: output directory created on failure");
+    }
+}
+
+/// The base-frame offset of the real work object in the calibrate tests (mm).
+const OFFSET_MM: [f64; 3] = [30.0, -20.0, 10.0];
+
+/// A cell with the virtual work object at the robot base, the pairs of a real work object
+/// shifted by `OFFSET_MM` (`xb,yb,zb,xo,yo,zo`), and the path in work-object coordinates such
+/// that the calibrated path is the feasible base-frame path.
+fn calibrate_inputs(dir: &TempDir) -> (PathBuf, PathBuf, PathBuf) {
+    let cell = dir.file(
+        "cell.toml",
+        "robot = \"indy7\"\nbase_from_object = [0, 0, 0, 0, 0, 0]\n\
+         start_joints = [10, -20, -60, 10, -50, 20]\n\n[registration]\nmethod = \"rigid\"\n",
+    );
+    let mut pairs = String::from("xb,yb,zb,xo,yo,zo\n");
+    for o in [
+        [0.0, 0.0, 0.0],
+        [200.0, 0.0, 0.0],
+        [0.0, 150.0, 0.0],
+        [200.0, 150.0, 60.0],
+    ] {
+        pairs.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            o[0] + OFFSET_MM[0],
+            o[1] + OFFSET_MM[1],
+            o[2] + OFFSET_MM[2],
+            o[0],
+            o[1],
+            o[2]
+        ));
+    }
+    let pairs = dir.file("pairs.csv", &pairs);
+    let path = dir.file("virtual_path.csv", &feasible_path(OFFSET_MM));
+    (cell, pairs, path)
+}
+
+#[test]
+fn calibrate_runs_the_pipeline_and_writes_every_documented_file() {
+    let dir = TempDir::new("calibrate");
+    let (cell, pairs, path) = calibrate_inputs(&dir);
+    let out = dir.path("out");
+    let (code, stdout, err) = robocal(&[
+        "calibrate",
+        "--cell",
+        s(&cell),
+        "--pairs",
+        s(&pairs),
+        "--path",
+        s(&path),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}\n{stdout}");
+    let report = assert_outputs(&out, 3);
+    assert_eq!(report["feasible"], true);
+    // The calibration section sits in the report's `extra` map (serialised as its own key).
+    let cal = &report["extra"]["calibration"];
+    assert_eq!(cal["method"], "rigid");
+    assert_eq!(cal["pairs"], 4);
+    assert!(f64_of(&cal["residual_max_m"]) < 1e-9);
+    // base_from_real is the pure translation by the offset.
+    let m = &cal["base_from_real"];
+    for r in 0..3 {
+        for c in 0..3 {
+            let want = if r == c { 1.0 } else { 0.0 };
+            assert!((f64_of(&m[r][c]) - want).abs() < 1e-9);
+        }
+        assert!((f64_of(&m[r][3]) - OFFSET_MM[r] * 1e-3).abs() < 1e-9);
+    }
+    // Every waypoint moves by the offset's length.
+    let len = OFFSET_MM.iter().map(|v| v * v).sum::<f64>().sqrt() * 1e-3;
+    let corr = cal["waypoint_correction_m"].as_array().unwrap();
+    assert_eq!(corr.len(), 3);
+    for c in corr {
+        assert!((f64_of(c) - len).abs() < 1e-9, "{c}");
+    }
+    assert!(
+        stdout.contains("Calibration moved the program by up to 37.42 mm"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn calibrate_with_bad_input_writes_nothing() {
+    let dir = TempDir::new("calibrate-bad");
+    let (cell, pairs, path) = calibrate_inputs(&dir);
+    let out = dir.path("out");
+    let bad_pairs = dir.file(
+        "bad_pairs.csv",
+        "xb,yb,zb,xo,yo,zo\n1,2,3,4,5,6\n1,2,x,4,5,6\n",
+    );
+    let short_pairs = dir.file("short_pairs.csv", "1,2,3,4,5,6\n1,2,3,4,5\n");
+    let nan_pairs = dir.file("nan_pairs.csv", "1,2,3,4,5,6\n1,2,3,4,NaN,6\n");
+    let bad_cell = dir.file("bad_cell.toml", "robot = \"indy7\"\nbogus = 1\n");
+    let (_, bad_path_text, needle) = bad_paths().remove(0);
+    let bad_path = dir.file("tag.csv", &bad_path_text);
+    // A typo in a first field must not make the row pass for a header.
+    let typo_pairs = dir.file("typo_pairs.csv", "xb,yb,zb,xo,yo,zo\n1O,2,3,4,5,6\n");
+    let cases: [(&Path, &Path, &Path, &str); 7] = [
+        (
+            &cell,
+            &typo_pairs,
+            &path,
+            "typo_pairs.csv:2:1: '1O' is not a number",
+        ),
+        (
+            &cell,
+            &bad_pairs,
+            &path,
+            "bad_pairs.csv:3:3: 'x' is not a number",
+        ),
+        (
+            &cell,
+            &short_pairs,
+            &path,
+            "short_pairs.csv:2: expected 6 fields",
+        ),
+        (
+            &cell,
+            &nan_pairs,
+            &path,
+            "nan_pairs.csv:2:5: not a finite number",
+        ),
+        (&bad_cell, &pairs, &path, "bad_cell.toml"),
+        (&cell, &pairs, &bad_path, &needle),
+        (&cell, &dir.path("missing.csv"), &path, "missing.csv"),
+    ];
+    for (c, p, v, needle) in cases {
+        fails(
+            &[
+                "calibrate",
+                "--cell",
+                s(c),
+                "--pairs",
+                s(p),
+                "--path",
+                s(v),
+                "--out",
+                s(&out),
+            ],
+            &[needle],
+        );
+        assert!(
+            !out.exists(),
+            "{needle}: output directory created on failure"
+        );
+    }
+}
+
+#[test]
+fn tune_json_reports_w0_as_the_requested_quantile_and_a_tradeoff() {
+    let (code, out, err) = robocal(&[
+        "tune",
+        "--robot",
+        "indy7",
+        "--samples",
+        "300",
+        "--percentile",
+        "0.05",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let w0 = f64_of(&doc["w0"]);
+    assert!(w0 > 0.0);
+    let q: Vec<(f64, f64)> = doc["w_quantiles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (f64_of(&p[0]), f64_of(&p[1])))
+        .collect();
+    assert!(
+        q.windows(2).all(|w| w[0].0 < w[1].0 && w[0].1 <= w[1].1),
+        "{q:?}"
+    );
+    let five = q.iter().find(|(p, _)| (*p - 0.05).abs() < 1e-12).unwrap();
+    assert_eq!(five.1, w0);
+    assert!(f64_of(&doc["mu0"]) > 0.0);
+    let tradeoff = doc["tradeoff"].as_array().unwrap();
+    assert!(!tradeoff.is_empty());
+    assert!(doc["mu0_meets_joint_step"].is_boolean());
+    // --path without --start-joints is a usage error.
+    let dir = TempDir::new("tune");
+    let path = dir.file("path.csv", &feasible_path([0.0; 3]));
+    fails(
+        &[
+            "tune",
+            "--robot",
+            "indy7",
+            "--samples",
+            "10",
+            "--path",
+            s(&path),
+        ],
+        &["--path needs --start-joints"],
+    );
+}
