@@ -534,6 +534,42 @@ fn calibrate_inputs(dir: &TempDir) -> (PathBuf, PathBuf, PathBuf) {
 }
 
 #[test]
+fn calibrate_takes_the_pairs_file_register_takes() {
+    let dir = TempDir::new("calibrate_named");
+    let (cell, pairs, path) = calibrate_inputs(&dir);
+    // The same pairs with `robocal register`'s named columns, in another order.
+    let text = std::fs::read_to_string(&pairs).unwrap();
+    let mut named = String::from("object_x,object_y,object_z,base_x_mm,base_y_mm,base_z_mm\n");
+    for line in text.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        named.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            v[3], v[4], v[5], v[0], v[1], v[2]
+        ));
+    }
+    let named = dir.file("named_pairs.csv", &named);
+    let out = dir.path("out");
+    let (code, stdout, err) = robocal(&[
+        "calibrate",
+        "--cell",
+        s(&cell),
+        "--pairs",
+        s(&named),
+        "--path",
+        s(&path),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}\n{stdout}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let m = &report["calibration"]["base_from_real"];
+    for r in 0..3 {
+        assert!((f64_of(&m[r][3]) - OFFSET_MM[r] * 1e-3).abs() < 1e-9);
+    }
+}
+
+#[test]
 fn calibrate_runs_the_pipeline_and_writes_every_documented_file() {
     let dir = TempDir::new("calibrate");
     let (cell, pairs, path) = calibrate_inputs(&dir);
@@ -552,8 +588,8 @@ fn calibrate_runs_the_pipeline_and_writes_every_documented_file() {
     assert_eq!(code, 0, "{err}\n{stdout}");
     let report = assert_outputs(&out, 3);
     assert_eq!(report["feasible"], true);
-    // The calibration section sits in the report's `extra` map (serialised as its own key).
-    let cal = &report["extra"]["calibration"];
+    // The calibration section is a top-level key of report.json.
+    let cal = &report["calibration"];
     assert_eq!(cal["method"], "rigid");
     assert_eq!(cal["pairs"], 4);
     assert!(f64_of(&cal["residual_max_m"]) < 1e-9);

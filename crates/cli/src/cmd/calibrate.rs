@@ -6,7 +6,7 @@ use std::path::{Path as FsPath, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use robocal_kinematics::{JointKind, nalgebra::Point3, resolve_robot};
+use robocal_kinematics::{JointKind, nalgebra::Point3, pose::LengthUnit, resolve_robot};
 use robocal_pathregen::{CellSpec, Path, Waypoint};
 use robocal_registration::{
     AffineTransform, Base, FitOptions, Method, Real, Virtual, register, transform_path,
@@ -44,10 +44,20 @@ pub struct Args {
 /// Measured points in the base frame and the same points in work-object coordinates.
 type PointPairs = (Vec<Point3<f64>>, Vec<Point3<f64>>);
 
-/// Reads `xb,yb,zb,xo,yo,zo` pairs (optional header), scaled by `to_m`.
-fn read_pairs(file: &FsPath, to_m: f64) -> Result<PointPairs> {
+/// Reads the point pairs: the named-column file `robocal register` takes
+/// (`base_x,base_y,base_z,object_x,object_y,object_z`, unit suffixes allowed), or six columns
+/// by position `xb,yb,zb,xo,yo,zo` (optional header), in the cell's length unit.
+fn read_pairs(file: &FsPath, unit: LengthUnit) -> Result<PointPairs> {
     let text = std::fs::read_to_string(file)
         .with_context(|| format!("cannot read pairs file {}", file.display()))?;
+    let header = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'));
+    if header.is_some_and(|h| h.split(',').any(|f| f.trim().starts_with("base_x"))) {
+        return super::register::read_pairs(file, unit);
+    }
+    let to_m = unit.to_si_factor();
     let mut base = Vec::new();
     let mut object = Vec::new();
     let mut seen_row = false;
@@ -121,7 +131,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         (None, Some(p)) => cell_dir.join(p),
         (None, None) => bail!("no point pairs: give --pairs or registration.pairs in the cell"),
     };
-    let (base_points, object_points) = read_pairs(&pairs_file, cell.length_unit.to_si_factor())?;
+    let (base_points, object_points) = read_pairs(&pairs_file, cell.length_unit)?;
     let method: Method = cell.registration_method.parse().map_err(|e: String| {
         anyhow::anyhow!("{}: registration.method: {e}", args.cell.display())
     })?;

@@ -123,9 +123,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
 
 /// Reads the pairs CSV into base and object points (metres).
 /// Base points and object points, metres.
-type PointLists = (Vec<Point3<f64>>, Vec<Point3<f64>>);
+pub(crate) type PointLists = (Vec<Point3<f64>>, Vec<Point3<f64>>);
 
-fn read_pairs(path: &Path, unit: LengthUnit) -> Result<PointLists> {
+pub(crate) fn read_pairs(path: &Path, unit: LengthUnit) -> Result<PointLists> {
     let names = [
         "base_x", "base_y", "base_z", "object_x", "object_y", "object_z",
     ];
