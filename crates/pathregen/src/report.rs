@@ -56,8 +56,8 @@ pub struct Report {
     /// The start branches tried by the bounded-deviation search (empty when none ran).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub branches: Vec<BranchCandidate>,
-    /// Extra sections (the calibration's transforms, for `robocal calibrate`).
-    #[serde(skip_serializing_if = "serde_json::Map::is_empty")]
+    /// Extra top-level sections (the calibration's transforms, for `robocal calibrate`).
+    #[serde(flatten, skip_serializing_if = "serde_json::Map::is_empty")]
     pub extra: serde_json::Map<String, serde_json::Value>,
 }
 
