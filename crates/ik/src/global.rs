@@ -104,27 +104,7 @@ impl<R: StepRule> GlobalSolver<R> {
                 reason: "must be at least 1".into(),
             });
         }
-        let (sample_lo, sample_hi) = robot
-            .joints()
-            .iter()
-            .map(|j| {
-                let half = match j.kind {
-                    robocal_kinematics::JointKind::Revolute => std::f64::consts::PI,
-                    robocal_kinematics::JointKind::Prismatic => 1.0,
-                };
-                let lo = if j.limits.lower.is_finite() {
-                    j.limits.lower
-                } else {
-                    -half
-                };
-                let hi = if j.limits.upper.is_finite() {
-                    j.limits.upper
-                } else {
-                    half
-                };
-                (lo, hi)
-            })
-            .unzip();
+        let (sample_lo, sample_hi) = robot.joints().iter().map(|j| j.sampling_range()).unzip();
         let n = robot.n_joints();
         let local = IterativeSolver::new(robot, rule, config.local)?;
         Ok(GlobalSolver {

@@ -109,6 +109,29 @@ pub struct ChainJoint {
     pub after: Isometry3<f64>,
 }
 
+impl ChainJoint {
+    /// The interval to draw random joint values from: the limits, with an unbounded side
+    /// replaced by one turn (`-pi` / `+pi`) for a revolute joint and by `-1` / `+1` m for a
+    /// prismatic one.
+    pub fn sampling_range(&self) -> (f64, f64) {
+        let half = match self.kind {
+            JointKind::Revolute => std::f64::consts::PI,
+            JointKind::Prismatic => 1.0,
+        };
+        let lower = if self.limits.lower.is_finite() {
+            self.limits.lower
+        } else {
+            -half
+        };
+        let upper = if self.limits.upper.is_finite() {
+            self.limits.upper
+        } else {
+            half
+        };
+        (lower, upper)
+    }
+}
+
 /// Which Denavit-Hartenberg convention a table uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]

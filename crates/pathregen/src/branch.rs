@@ -73,23 +73,7 @@ pub fn distinct_solutions(
     let config = ik_config(params, 300, FAR_MAX_JOINT_STEP);
     let mut solver = IterativeSolver::new(robot.clone(), LevenbergMarquardt::default(), config)?;
     let mut rng = ChaCha8Rng::seed_from_u64(rng_seed);
-    let (lo, hi): (Vec<f64>, Vec<f64>) = robot
-        .limits()
-        .map(|l| {
-            (
-                if l.lower.is_finite() {
-                    l.lower
-                } else {
-                    -std::f64::consts::PI
-                },
-                if l.upper.is_finite() {
-                    l.upper
-                } else {
-                    std::f64::consts::PI
-                },
-            )
-        })
-        .unzip();
+    let (lo, hi): (Vec<f64>, Vec<f64>) = robot.joints().iter().map(|j| j.sampling_range()).unzip();
     let mut found: Vec<Vec<f64>> = Vec::new();
     let mut seed = solver.default_seed();
     for attempt in 0..attempts.max(1) {

@@ -97,23 +97,7 @@ pub struct TuneResult {
 /// with the smallest `W`.
 fn workspace_w(robot: &Robot, samples: usize, seed: u64) -> Result<(Vec<f64>, Vec<f64>)> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (lo, hi): (Vec<f64>, Vec<f64>) = robot
-        .limits()
-        .map(|l| {
-            (
-                if l.lower.is_finite() {
-                    l.lower
-                } else {
-                    -std::f64::consts::PI
-                },
-                if l.upper.is_finite() {
-                    l.upper
-                } else {
-                    std::f64::consts::PI
-                },
-            )
-        })
-        .unzip();
+    let (lo, hi): (Vec<f64>, Vec<f64>) = robot.joints().iter().map(|j| j.sampling_range()).unzip();
     let mut q = vec![0.0; robot.n_joints()];
     let mut ws = Vec::with_capacity(samples);
     let mut worst = (f64::INFINITY, q.clone());
