@@ -88,3 +88,38 @@ pub fn length_unit(text: &str) -> Result<LengthUnit> {
 pub fn angle_unit(text: &str) -> Result<AngleUnit> {
     Ok(text.parse()?)
 }
+
+/// The robot and joint vector that `fk` and `manip` take.
+#[derive(Debug, clap::Args)]
+pub struct RobotAtJoints {
+    /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
+    #[arg(long)]
+    pub robot: String,
+    /// Joint values q1,...,qn (degrees unless --angle-unit rad; prismatic joints in mm, or m
+    /// with --angle-unit rad).
+    #[arg(long, allow_hyphen_values = true)]
+    pub joints: String,
+    /// Unit of the joint angles: deg or rad.
+    #[arg(long, default_value = "deg")]
+    pub angle_unit: String,
+}
+
+impl RobotAtJoints {
+    /// The robot and the joint vector in SI.
+    pub fn load(&self) -> Result<(Robot, Vec<f64>)> {
+        let robot = load_robot(&self.robot)?;
+        let angle = angle_unit(&self.angle_unit)?;
+        let length = if angle == AngleUnit::Rad {
+            LengthUnit::M
+        } else {
+            LengthUnit::Mm
+        };
+        let q = joints_to_si(
+            &robot,
+            &parse_list("--joints", &self.joints)?,
+            angle,
+            length,
+        )?;
+        Ok((robot, q))
+    }
+}

@@ -5,20 +5,13 @@ use std::process::ExitCode;
 use anyhow::Result;
 use robocal_kinematics::pose::{AngleUnit, LengthUnit, xyzrpy_from_pose};
 
-use crate::common::{angle_unit, joints_to_si, length_unit, load_robot, parse_list, parse_pose};
+use crate::common::{RobotAtJoints, parse_pose};
 
 /// Arguments of `robocal fk`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
-    #[arg(long)]
-    robot: String,
-    /// Joint values q1,...,qn (degrees unless --angle-unit rad; prismatic joints in mm).
-    #[arg(long, allow_hyphen_values = true)]
-    joints: String,
-    /// Unit of the joint angles: deg or rad.
-    #[arg(long, default_value = "deg")]
-    angle_unit: String,
+    #[command(flatten)]
+    at: RobotAtJoints,
     /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange is reported.
     #[arg(long, allow_hyphen_values = true)]
     tool: Option<String>,
@@ -29,22 +22,10 @@ pub struct Args {
 
 /// Runs `robocal fk`.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let mut robot = load_robot(&args.robot)?;
+    let (mut robot, q) = args.at.load()?;
     if let Some(tool) = &args.tool {
         robot = robot.with_tool(parse_pose("--tool", tool, LengthUnit::Mm, AngleUnit::Deg)?)?;
     }
-    let angle = angle_unit(&args.angle_unit)?;
-    let length = if angle == AngleUnit::Rad {
-        length_unit("m")?
-    } else {
-        LengthUnit::Mm
-    };
-    let q = joints_to_si(
-        &robot,
-        &parse_list("--joints", &args.joints)?,
-        angle,
-        length,
-    )?;
     let tcp = robot.fk(&q)?;
     let p = xyzrpy_from_pose(&tcp);
     let rpy_deg = [p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()];

@@ -2,23 +2,14 @@
 
 use std::process::ExitCode;
 
+use crate::common::RobotAtJoints;
 use anyhow::Result;
-use robocal_kinematics::pose::{AngleUnit, LengthUnit};
-
-use crate::common::{angle_unit, joints_to_si, load_robot, parse_list};
 
 /// Arguments of `robocal manip`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
-    #[arg(long)]
-    robot: String,
-    /// Joint values q1,...,qn (degrees unless --angle-unit rad).
-    #[arg(long, allow_hyphen_values = true)]
-    joints: String,
-    /// Unit of the joint angles: deg or rad.
-    #[arg(long, default_value = "deg")]
-    angle_unit: String,
+    #[command(flatten)]
+    at: RobotAtJoints,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -26,19 +17,7 @@ pub struct Args {
 
 /// Runs `robocal manip`.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let robot = load_robot(&args.robot)?;
-    let angle = angle_unit(&args.angle_unit)?;
-    let length = if angle == AngleUnit::Rad {
-        LengthUnit::M
-    } else {
-        LengthUnit::Mm
-    };
-    let q = joints_to_si(
-        &robot,
-        &parse_list("--joints", &args.joints)?,
-        angle,
-        length,
-    )?;
+    let (robot, q) = args.at.load()?;
     let m = robot.manipulability(&q)?;
     if args.json {
         let doc = serde_json::json!({
