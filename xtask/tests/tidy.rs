@@ -448,6 +448,10 @@ fn functions_stay_short() {
         for f in function_spans(&text) {
             if f.lines > LONG_FUNCTION_LINES {
                 long += 1;
+                eprintln!(
+                    "over {LONG_FUNCTION_LINES} lines: {rel}:{}: fn {} ({} lines)",
+                    f.line, f.name, f.lines
+                );
             }
             if f.lines <= MAX_FUNCTION_LINES {
                 continue;
