@@ -2,7 +2,7 @@
 //! and mean time per solve for every solver, random and tracking seeds, Indy 7 and Panda).
 //!
 //! Times are `std::time::Instant` around each solve alone, single-threaded, in whatever
-//! profile xtask was built with (the workspace dev profile is opt-level 2). The tables go to
+//! profile xtask was built with (the dev profile builds the ik crate at opt-level 2). The tables go to
 //! stdout, `target/ik-report/performance.md` and `docs/performance.md`.
 
 use std::fmt::Write as _;

@@ -1,4 +1,5 @@
-//! `cargo xtask`: project chores. `cargo xtask reproduce-thesis [--bless] [--out DIR]` runs the
+//! `cargo xtask`: project chores. `cargo xtask bench [--bench NAME] [-- ARGS]` runs the
+//! criterion benchmarks. `cargo xtask reproduce-thesis [--bless] [--out DIR]` runs the
 //! thesis validation suite (`robocal-thesis`) and
 //! recomputes the thesis's tables, writes `report.json` and `report.md`, prints one line per
 //! scenario and exits non-zero only when the result differs from the golden baseline.
@@ -24,6 +25,47 @@ enum Command {
     ReproduceThesis(ReproduceArgs),
     /// IK performance tables (solve rate, median/p99/mean time per solve) for docs/performance.md.
     IkReport(ik_report::IkReportArgs),
+    /// Run the criterion benchmarks (package `crates/bench`, a workspace of its own).
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// One benchmark: kinematics, ik, registration, uncertainty, pathregen, io, programs or
+    /// rapid_fanuc (default: all of them).
+    #[arg(long, value_name = "NAME")]
+    bench: Option<String>,
+    /// Arguments for criterion, after `--` (e.g. `-- --measurement-time 3 tracking`).
+    #[arg(last = true)]
+    criterion: Vec<String>,
+}
+
+/// `cargo bench` on the benchmark package. The benchmarks live in their own workspace so that
+/// criterion is never built by `cargo test`; this runs them from any directory of the checkout.
+fn bench(args: BenchArgs, root: &std::path::Path) -> anyhow::Result<ExitCode> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = std::process::Command::new(cargo);
+    cmd.arg("bench")
+        .arg("--manifest-path")
+        .arg(root.join("crates").join("bench").join("Cargo.toml"))
+        // Under the main target directory (ignored by git), apart from the main workspace's
+        // builds: the feature sets differ, so sharing would only rebuild back and forth.
+        .arg("--target-dir")
+        .arg(root.join("target").join("bench"));
+    if let Some(name) = &args.bench {
+        cmd.arg("--bench").arg(name);
+    }
+    if !args.criterion.is_empty() {
+        cmd.arg("--").args(&args.criterion);
+    }
+    let status = cmd
+        .status()
+        .map_err(|e| anyhow::anyhow!("could not start cargo bench: {e}"))?;
+    Ok(if status.success() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
 #[derive(clap::Args)]
@@ -76,6 +118,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::ReproduceThesis(args) => reproduce_thesis(args),
+        Command::Bench(args) => bench(args, robocal_thesis::Context::for_workspace().root()),
         Command::IkReport(args) => ik_report::run(
             args,
             robocal_thesis::Context::for_workspace()

@@ -530,3 +530,46 @@ fn files_stay_short() {
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
+
+/// A crate whose integration tests are one binary (`autotests = false`, `tests/main.rs`) runs a
+/// test file only if `tests/main.rs` names it: a file left out would silently never run.
+#[test]
+fn every_test_file_is_a_module_of_its_test_binary() {
+    let mut missing = Vec::new();
+    let Ok(crates) = fs::read_dir(repo_root().join("crates")) else {
+        panic!("no crates/ folder under {}", repo_root().display());
+    };
+    for dir in crates.flatten().map(|e| e.path()) {
+        let manifest = fs::read_to_string(dir.join("Cargo.toml")).unwrap_or_default();
+        if !manifest.contains("autotests = false") {
+            continue;
+        }
+        let tests = dir.join("tests");
+        let main = fs::read_to_string(tests.join("main.rs")).unwrap_or_default();
+        let Ok(entries) = fs::read_dir(&tests) else {
+            continue;
+        };
+        for path in entries.flatten().map(|e| e.path()) {
+            let module = if path.is_dir() && path.join("mod.rs").is_file() {
+                path.file_name().map(|n| n.to_string_lossy().into_owned())
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                path.file_stem().map(|n| n.to_string_lossy().into_owned())
+            } else {
+                None
+            };
+            let Some(module) = module else { continue };
+            if module == "main" {
+                continue;
+            }
+            if !main.lines().any(|l| l.trim() == format!("mod {module};")) {
+                missing.push(relative(&path));
+            }
+        }
+    }
+    missing.sort();
+    assert!(
+        missing.is_empty(),
+        "these test files are not a `mod` of their crate's tests/main.rs, so they never run:\n{}",
+        missing.join("\n")
+    );
+}

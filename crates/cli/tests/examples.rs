@@ -5,7 +5,7 @@
 //! crate's reader and by an independent parse of its numbers in this file.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 
 use common::{TempDir, robocal, s};
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};

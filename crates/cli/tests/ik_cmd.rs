@@ -2,7 +2,7 @@
 //! re-checked by `robocal fk` (an independent code path through the binary).
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 use common::{TempDir, robocal, s};
 
 use std::path::Path;

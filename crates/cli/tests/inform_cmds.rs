@@ -1,7 +1,7 @@
 //! End-to-end: `robocal program show` and `program transform` on a Yaskawa INFORM job.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 
 use common::{TempDir, fixture, robocal, s};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};

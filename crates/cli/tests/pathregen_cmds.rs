@@ -3,7 +3,7 @@
 //! Indy 7's singularities, so that a feasible verdict is known in advance.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 use common::{TempDir, entries, robocal, s};
 
 use std::path::{Path, PathBuf};

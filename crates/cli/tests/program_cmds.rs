@@ -1,7 +1,7 @@
 //! End-to-end tests of `robocal program show/transform/convert` and `check --program`.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 
 use common::{TempDir, fixture, robocal, s};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};

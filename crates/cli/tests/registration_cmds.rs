@@ -2,7 +2,7 @@
 //! against matrices computed here with nalgebra.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 use common::{TempDir, fixture, robocal, s};
 
 use std::path::{Path, PathBuf};

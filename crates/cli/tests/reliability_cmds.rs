@@ -3,7 +3,7 @@
 //! their own units, tools the program names but does not define.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 
 use common::{TempDir, fixture, robocal, s};
 use serde_json::Value;

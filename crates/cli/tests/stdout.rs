@@ -3,7 +3,7 @@
 //! Neither panics with a backtrace.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 use common::{TempDir, s};
 
 use std::io::Read;

@@ -3,7 +3,7 @@
 //! codes and bad input named by file and line.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 use common::{TempDir, robocal, s};
 
 use robocal_ik::{IkConfig, IterativeSolver, LevenbergMarquardt, builtin};

@@ -3,7 +3,7 @@
 //! through the Indy 7's wrist singularity with a torch bent 30 deg from the flange axis.
 #![allow(clippy::unwrap_used)]
 
-mod common;
+use crate::common;
 use common::{TempDir, robocal, s};
 
 const TOOL: &str = "0,0,100,0,30,0";

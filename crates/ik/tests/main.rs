@@ -1,0 +1,7 @@
+//! The integration tests of `robocal-ik`, built as one test binary: each file of this folder is a
+//! module of it. One binary links once and compiles the shared generic code once, where one
+//! binary per file did both for every file. A new test file gets a `mod` line here (the tidy
+//! test checks that none is left out).
+
+mod solvers;
+mod tracking;

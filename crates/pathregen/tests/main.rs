@@ -1,0 +1,8 @@
+//! The integration tests of `robocal-pathregen`, built as one test binary: each file of this folder is a
+//! module of it. One binary links once and compiles the shared generic code once, where one
+//! binary per file did both for every file. A new test file gets a `mod` line here (the tidy
+//! test checks that none is left out).
+
+mod pathregen;
+mod stretch_checks;
+mod tool_axis;
