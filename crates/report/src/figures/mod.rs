@@ -31,7 +31,7 @@ use crate::clean::{self, Dropped, decimate_columns, decimate_polyline, drawable}
 use crate::error::{ReportError, Result};
 
 /// DejaVu Sans (Bitstream Vera licence, see `assets/DejaVuSans-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
 /// Deviation axes end at this multiple of the allowed maximum.
