@@ -12,7 +12,7 @@
 use std::fmt::Write as _;
 
 use crate::figures::Figure;
-use crate::model::ReportInput;
+use crate::model::{PathSummary, RegistrationSummary, ReportInput, VerdictRow, WaypointChange};
 use robocal_kinematics::pose::xyzrpy_from_pose;
 
 fn mm(v_m: f64) -> String {
@@ -159,8 +159,37 @@ fn tool_blocks(b: &mut Vec<Block>, tool: &crate::model::ToolSummary) {
     }
 }
 
+/// The report as blocks, section by section in report order.
 fn blocks(input: &ReportInput) -> Vec<Block> {
     let mut b = Vec::new();
+    summary_blocks(&mut b, input);
+    if let Some(tool) = &input.tool {
+        tool_blocks(&mut b, tool);
+    }
+    if let Some(reg) = &input.registration {
+        registration_blocks(&mut b, reg);
+        frame_blocks(&mut b, reg);
+    }
+    if let Some(path) = &input.path {
+        verdict_blocks(&mut b, path);
+        stretch_blocks(&mut b, path);
+        singular_blocks(&mut b, path);
+        change_blocks(&mut b, path);
+    }
+    b.push(Block::Heading("What to do next".into()));
+    b.push(Block::List(input.next_steps()));
+    if !input.notes.is_empty() {
+        b.push(Block::Heading("Notes".into()));
+        for n in &input.notes {
+            b.push(Block::Para(n.clone()));
+        }
+    }
+    b
+}
+
+/// The top of the report: the path's verdict (when there is a path) and the summary
+/// paragraph (robot, command, frame and units, the path's length and largest deviation).
+fn summary_blocks(b: &mut Vec<Block>, input: &ReportInput) {
     let mut summary = format!(
         "Robot: {}. Command: {}. All positions are in the robot base frame, lengths in mm and \
          angles in degrees unless a column says otherwise.",
@@ -194,346 +223,396 @@ fn blocks(input: &ReportInput) -> Vec<Block> {
             mm(path.allowed_position_m),
             deg(path.allowed_rotation_rad)
         );
-        let usable = path.feasible || path.within_max_deviation;
-        b.push(Block::Verdict(
-            usable,
-            if path.feasible {
-                format!(
-                    "{}: every segment can be followed within the allowed deviation.",
-                    verdict_word(true)
-                )
-            } else if path.within_max_deviation {
-                format!(
-                    "{} as programmed, REGENERATED within the allowed deviation: the outputs \
-                     are usable; see the segments marked below.",
-                    verdict_word(false)
-                )
-            } else {
-                format!(
-                    "{}: see the segments marked below and what to do next.",
-                    verdict_word(false)
-                )
-            },
-        ));
+        b.push(verdict_block(path));
     }
     b.push(Block::Para(summary));
+}
 
-    if let Some(tool) = &input.tool {
-        tool_blocks(&mut b, tool);
+/// The verdict line of a path: feasible, regenerated within the allowed deviation (usable),
+/// or not feasible.
+fn verdict_block(path: &PathSummary) -> Block {
+    let usable = path.feasible || path.within_max_deviation;
+    Block::Verdict(
+        usable,
+        if path.feasible {
+            format!(
+                "{}: every segment can be followed within the allowed deviation.",
+                verdict_word(true)
+            )
+        } else if path.within_max_deviation {
+            format!(
+                "{} as programmed, REGENERATED within the allowed deviation: the outputs \
+                 are usable; see the segments marked below.",
+                verdict_word(false)
+            )
+        } else {
+            format!(
+                "{}: see the segments marked below and what to do next.",
+                verdict_word(false)
+            )
+        },
+    )
+}
+
+/// The section "How the work object moved": the movement of the work-object origin and its
+/// rotation, the correction `C`, the residuals and the table of point pairs.
+fn registration_blocks(b: &mut Vec<Block>, reg: &RegistrationSummary) {
+    b.push(Block::Heading("How the work object moved".into()));
+    // The CAD frame is inverse(C) * corrected; its origin moved to the corrected one's.
+    let cad_frame = reg.correction.inverse() * reg.corrected_frame;
+    let t = reg.corrected_frame.translation.vector - cad_frame.translation.vector;
+    let c = reg.correction.translation.vector;
+    let (angle, axis) = reg.rotation_axis_angle();
+    let rpy = xyzrpy_from_pose(&reg.correction);
+    b.push(Block::Para(format!(
+        "Registration: {}, from {} point pairs. The measured work-object origin lies \
+         dX {} mm, dY {} mm, dZ {} mm ({} mm in all) from its CAD position, and the work \
+         object is rotated by {} deg about the axis ({}, {}, {}); as roll/pitch/yaw about \
+         the base X/Y/Z axes: {} / {} / {} deg. As the base-frame correction \
+         C (p_real = C p_cad) this is that rotation with the translation ({}, {}, {}) mm, \
+         which is where C takes the base origin.",
+        reg.method,
+        reg.pairs.len(),
+        mm(t.x),
+        mm(t.y),
+        mm(t.z),
+        mm(t.norm()),
+        deg(angle),
+        fixed(axis.x, 3),
+        fixed(axis.y, 3),
+        fixed(axis.z, 3),
+        deg(rpy[3]),
+        deg(rpy[4]),
+        deg(rpy[5]),
+        mm(c.x),
+        mm(c.y),
+        mm(c.z)
+    )));
+    let outliers = reg.pairs.iter().filter(|p| p.outlier).count();
+    b.push(Block::Para(format!(
+        "Residual RMS {} mm (acceptable: {} mm), largest residual {} mm, {} outlier{}.",
+        mm(reg.rms_m),
+        mm(reg.acceptable_rms_m),
+        mm(reg.max_residual_m()),
+        outliers,
+        if outliers == 1 { "" } else { "s" }
+    )));
+    b.push(Block::Table(pair_table(reg)));
+}
+
+/// The point pairs: residual, residual when left out of the fit, outlier (outliers marked).
+fn pair_table(reg: &RegistrationSummary) -> Table {
+    Table {
+        class: "",
+        header: vec![
+            "pair".into(),
+            "residual (mm)".into(),
+            "left out of the fit (mm)".into(),
+            "outlier".into(),
+        ],
+        classes: reg
+            .pairs
+            .iter()
+            .map(|p| if p.outlier { "bad" } else { "" })
+            .collect(),
+        rows: reg
+            .pairs
+            .iter()
+            .map(|p| {
+                vec![
+                    p.label.clone(),
+                    mm(p.residual_m),
+                    p.leave_one_out_m.map_or("-".into(), mm),
+                    if p.outlier { "yes".into() } else { "no".into() },
+                ]
+            })
+            .collect(),
     }
+}
 
-    if let Some(reg) = &input.registration {
-        b.push(Block::Heading("How the work object moved".into()));
-        // The CAD frame is inverse(C) * corrected; its origin moved to the corrected one's.
-        let cad_frame = reg.correction.inverse() * reg.corrected_frame;
-        let t = reg.corrected_frame.translation.vector - cad_frame.translation.vector;
-        let c = reg.correction.translation.vector;
-        let (angle, axis) = reg.rotation_axis_angle();
-        let rpy = xyzrpy_from_pose(&reg.correction);
-        b.push(Block::Para(format!(
-            "Registration: {}, from {} point pairs. The measured work-object origin lies \
-             dX {} mm, dY {} mm, dZ {} mm ({} mm in all) from its CAD position, and the work \
-             object is rotated by {} deg about the axis ({}, {}, {}); as roll/pitch/yaw about \
-             the base X/Y/Z axes: {} / {} / {} deg. As the base-frame correction \
-             C (p_real = C p_cad) this is that rotation with the translation ({}, {}, {}) mm, \
-             which is where C takes the base origin.",
-            reg.method,
-            reg.pairs.len(),
-            mm(t.x),
-            mm(t.y),
-            mm(t.z),
-            mm(t.norm()),
-            deg(angle),
-            fixed(axis.x, 3),
-            fixed(axis.y, 3),
-            fixed(axis.z, 3),
-            deg(rpy[3]),
-            deg(rpy[4]),
-            deg(rpy[5]),
-            mm(c.x),
-            mm(c.y),
-            mm(c.z)
-        )));
-        let outliers = reg.pairs.iter().filter(|p| p.outlier).count();
-        b.push(Block::Para(format!(
-            "Residual RMS {} mm (acceptable: {} mm), largest residual {} mm, {} outlier{}.",
-            mm(reg.rms_m),
-            mm(reg.acceptable_rms_m),
-            mm(reg.max_residual_m()),
-            outliers,
-            if outliers == 1 { "" } else { "s" }
-        )));
-        b.push(Block::Table(Table {
-            class: "",
-            header: vec![
-                "pair".into(),
-                "residual (mm)".into(),
-                "left out of the fit (mm)".into(),
-                "outlier".into(),
-            ],
-            classes: reg
-                .pairs
-                .iter()
-                .map(|p| if p.outlier { "bad" } else { "" })
-                .collect(),
-            rows: reg
-                .pairs
-                .iter()
-                .map(|p| {
-                    vec![
-                        p.label.clone(),
-                        mm(p.residual_m),
-                        p.leave_one_out_m.map_or("-".into(), mm),
-                        if p.outlier { "yes".into() } else { "no".into() },
-                    ]
-                })
-                .collect(),
-        }));
-        b.push(Block::Heading(format!(
-            "The corrected frame `{}` for the controller",
-            reg.frame_name
-        )));
-        b.push(Block::Para(
-            "The corrected work-object frame in the robot base frame, in each controller's \
-             notation:"
-                .into(),
-        ));
-        b.push(Block::Table(Table {
-            class: "",
-            header: vec!["controller".into(), "units".into(), "frame".into()],
-            classes: vec![""; reg.notations.len()],
-            rows: reg
-                .notations
-                .iter()
-                .map(|c| vec![c.controller.into(), c.units.into(), format!("`{}`", c.text)])
-                .collect(),
-        }));
+/// The section "The corrected frame ... for the controller": the corrected work-object frame
+/// in each controller's notation.
+fn frame_blocks(b: &mut Vec<Block>, reg: &RegistrationSummary) {
+    b.push(Block::Heading(format!(
+        "The corrected frame `{}` for the controller",
+        reg.frame_name
+    )));
+    b.push(Block::Para(
+        "The corrected work-object frame in the robot base frame, in each controller's \
+         notation:"
+            .into(),
+    ));
+    b.push(Block::Table(Table {
+        class: "",
+        header: vec!["controller".into(), "units".into(), "frame".into()],
+        classes: vec![""; reg.notations.len()],
+        rows: reg
+            .notations
+            .iter()
+            .map(|c| vec![c.controller.into(), c.units.into(), format!("`{}`", c.text)])
+            .collect(),
+    }));
+}
+
+/// The section "Verdict per segment": how the path was checked, the smallest `W`, and one
+/// row per segment (or program line).
+fn verdict_blocks(b: &mut Vec<Block>, path: &PathSummary) {
+    b.push(Block::Heading("Verdict per segment".into()));
+    b.push(Block::Para(format!(
+        "Checked with the `{}` IK rule, sample by sample. Where: distance along the desired \
+         path from its start. Smallest manipulability W {} (damping starts below W0 = {}, \
+         {}).",
+        path.rule,
+        w(path.min_manipulability),
+        w(path.w0),
+        path.w0_basis
+    )));
+    b.push(Block::Table(Table {
+        class: "verdicts",
+        header: vec![
+            "segment".into(),
+            "from (mm)".into(),
+            "to (mm)".into(),
+            "verdict".into(),
+            "reasons".into(),
+            "first problem at (mm)".into(),
+            "max position dev. (mm)".into(),
+            "max rotation dev. (deg)".into(),
+            "min W".into(),
+        ],
+        classes: path
+            .rows
+            .iter()
+            .map(|r| if r.feasible { "ok" } else { "bad" })
+            .collect(),
+        rows: path.rows.iter().map(verdict_row).collect(),
+    }));
+}
+
+/// The cells of one segment's row of the verdict table.
+fn verdict_row(r: &VerdictRow) -> Vec<String> {
+    vec![
+        r.label.clone(),
+        fixed(r.start_m * 1e3, 1),
+        fixed(r.end_m * 1e3, 1),
+        if r.feasible {
+            "ok".into()
+        } else {
+            "not feasible".into()
+        },
+        if r.reasons.is_empty() {
+            "-".into()
+        } else {
+            r.reasons.join(", ")
+        },
+        r.first_problem_m.map_or("-".into(), |v| fixed(v * 1e3, 1)),
+        mm(r.max_position_deviation_m),
+        deg(r.max_rotation_deviation_rad),
+        w(r.min_manipulability),
+    ]
+}
+
+/// The problems over a stretch of the path (`wrist-flip`, `joint-speed`), when there are
+/// any: reason, the segments it spans, what happens.
+fn stretch_blocks(b: &mut Vec<Block>, path: &PathSummary) {
+    if path.stretches.is_empty() {
+        return;
     }
+    let label = |to: usize| {
+        path.rows
+            .iter()
+            .find(|r| r.to == to)
+            .map_or_else(|| format!("P{to}"), |r| r.label.clone())
+    };
+    b.push(Block::Para(
+        "Problems over a stretch of the path (not at one sample):".into(),
+    ));
+    b.push(Block::Table(Table {
+        class: "",
+        header: vec!["reason".into(), "segments".into(), "what happens".into()],
+        classes: vec!["bad"; path.stretches.len()],
+        rows: path
+            .stretches
+            .iter()
+            .map(|p| {
+                let where_ = if p.segments[0] == p.segments[1] {
+                    label(p.segments[0])
+                } else {
+                    format!("{} .. {}", label(p.segments[0]), label(p.segments[1]))
+                };
+                vec![p.reason.clone(), where_, p.detail.clone()]
+            })
+            .collect(),
+    }));
+}
 
-    if let Some(path) = &input.path {
-        b.push(Block::Heading("Verdict per segment".into()));
-        b.push(Block::Para(format!(
-            "Checked with the `{}` IK rule, sample by sample. Where: distance along the desired \
-             path from its start. Smallest manipulability W {} (damping starts below W0 = {}, \
-             {}).",
-            path.rule,
-            w(path.min_manipulability),
-            w(path.w0),
-            path.w0_basis
-        )));
-        b.push(Block::Table(Table {
-            class: "verdicts",
-            header: vec![
-                "segment".into(),
-                "from (mm)".into(),
-                "to (mm)".into(),
-                "verdict".into(),
-                "reasons".into(),
-                "first problem at (mm)".into(),
-                "max position dev. (mm)".into(),
-                "max rotation dev. (deg)".into(),
-                "min W".into(),
-            ],
-            classes: path
-                .rows
-                .iter()
-                .map(|r| if r.feasible { "ok" } else { "bad" })
-                .collect(),
-            rows: path
-                .rows
-                .iter()
-                .map(|r| {
-                    vec![
-                        r.label.clone(),
-                        fixed(r.start_m * 1e3, 1),
-                        fixed(r.end_m * 1e3, 1),
-                        if r.feasible {
-                            "ok".into()
-                        } else {
-                            "not feasible".into()
-                        },
-                        if r.reasons.is_empty() {
-                            "-".into()
-                        } else {
-                            r.reasons.join(", ")
-                        },
-                        r.first_problem_m.map_or("-".into(), |v| fixed(v * 1e3, 1)),
-                        mm(r.max_position_deviation_m),
-                        deg(r.max_rotation_deviation_rad),
-                        w(r.min_manipulability),
-                    ]
-                })
-                .collect(),
-        }));
-        if !path.stretches.is_empty() {
-            let label = |to: usize| {
-                path.rows
-                    .iter()
-                    .find(|r| r.to == to)
-                    .map_or_else(|| format!("P{to}"), |r| r.label.clone())
-            };
-            b.push(Block::Para(
-                "Problems over a stretch of the path (not at one sample):".into(),
-            ));
-            b.push(Block::Table(Table {
-                class: "",
-                header: vec!["reason".into(), "segments".into(), "what happens".into()],
-                classes: vec!["bad"; path.stretches.len()],
-                rows: path
-                    .stretches
-                    .iter()
-                    .map(|p| {
-                        let where_ = if p.segments[0] == p.segments[1] {
-                            label(p.segments[0])
-                        } else {
-                            format!("{} .. {}", label(p.segments[0]), label(p.segments[1]))
-                        };
-                        vec![p.reason.clone(), where_, p.detail.clone()]
-                    })
-                    .collect(),
-            }));
+/// The stretches near a singularity (`W < W0`), when there are any.
+fn singular_blocks(b: &mut Vec<Block>, path: &PathSummary) {
+    if path.singular.is_empty() {
+        return;
+    }
+    b.push(Block::Para(format!(
+        "Near a singularity (W < W0) on {} stretch{}:",
+        path.singular.len(),
+        if path.singular.len() == 1 { "" } else { "es" }
+    )));
+    b.push(Block::Table(Table {
+        class: "",
+        header: vec![
+            "from (mm)".into(),
+            "to (mm)".into(),
+            "min W".into(),
+            "max position dev. (mm)".into(),
+        ],
+        classes: vec![""; path.singular.len()],
+        rows: path
+            .singular
+            .iter()
+            .map(|s| {
+                vec![
+                    fixed(s.start_m * 1e3, 1),
+                    fixed(s.end_m * 1e3, 1),
+                    w(s.min_manipulability),
+                    mm(s.max_position_deviation_m),
+                ]
+            })
+            .collect(),
+    }));
+}
+
+/// The section "What the correction and the regeneration changed": the largest changes, the
+/// error bars (when every waypoint has one) and the table of waypoints.
+fn change_blocks(b: &mut Vec<Block>, path: &PathSummary) {
+    b.push(Block::Heading(
+        "What the correction and the regeneration changed".into(),
+    ));
+    let max_corr = path
+        .changes
+        .iter()
+        .filter_map(|c| c.correction_m)
+        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+    let max_regen = path
+        .changes
+        .iter()
+        .map(|c| c.regeneration_m)
+        .fold(0.0, f64::max);
+    let max_regen_rot = path
+        .changes
+        .iter()
+        .map(|c| c.regeneration_rad)
+        .fold(0.0, f64::max);
+    b.push(Block::Para(format!(
+        "{}The regenerated waypoints lie at most {} mm and {} deg from the corrected ones.",
+        max_corr
+            .map(|m| format!("The correction moved the waypoints by up to {} mm. ", mm(m)))
+            .unwrap_or_default(),
+        mm(max_regen),
+        deg(max_regen_rot)
+    )));
+    let columns = ChangeColumns {
+        cad: max_corr.is_some(),
+        bounds: !path.changes.is_empty() && path.changes.iter().all(|c| c.bound.is_some()),
+    };
+    if columns.bounds
+        && let Some(para) = error_bar_para(path)
+    {
+        b.push(para);
+    }
+    b.push(Block::Table(change_table(path, columns)));
+}
+
+/// The paragraph on the error bars: what they bound, the largest, and how many waypoints
+/// are extrapolated; `None` without bounds.
+fn error_bar_para(path: &PathSummary) -> Option<Block> {
+    let worst = path
+        .changes
+        .iter()
+        .filter_map(|c| c.bound.map(|b| (c, b)))
+        .max_by(|a, b| a.1.position_95_m.total_cmp(&b.1.position_95_m));
+    let extrapolated = path
+        .changes
+        .iter()
+        .filter(|c| c.bound.is_some_and(|b| b.extrapolated))
+        .count();
+    let (c, bound) = worst?;
+    Some(Block::Para(format!(
+        "Error bars: each corrected waypoint lies within the bound below of where it belongs on the real work object, with 95 % probability, as far as the measurement noise of the point pairs goes (not the robot's own accuracy). The largest is {} mm / {} deg at {}.{}",
+        mm(bound.position_95_m),
+        deg(bound.rotation_95_rad),
+        c.label,
+        if extrapolated > 0 {
+            format!(
+                " {extrapolated} waypoint(s) lie outside the region of the measured points (marked \"yes\"): their correction is extrapolated, and the bound grows with the distance."
+            )
+        } else {
+            String::new()
         }
-        if !path.singular.is_empty() {
-            b.push(Block::Para(format!(
-                "Near a singularity (W < W0) on {} stretch{}:",
-                path.singular.len(),
-                if path.singular.len() == 1 { "" } else { "es" }
-            )));
-            b.push(Block::Table(Table {
-                class: "",
-                header: vec![
-                    "from (mm)".into(),
-                    "to (mm)".into(),
-                    "min W".into(),
-                    "max position dev. (mm)".into(),
-                ],
-                classes: vec![""; path.singular.len()],
-                rows: path
-                    .singular
-                    .iter()
-                    .map(|s| {
-                        vec![
-                            fixed(s.start_m * 1e3, 1),
-                            fixed(s.end_m * 1e3, 1),
-                            w(s.min_manipulability),
-                            mm(s.max_position_deviation_m),
-                        ]
-                    })
-                    .collect(),
-            }));
-        }
-        b.push(Block::Heading(
-            "What the correction and the regeneration changed".into(),
-        ));
-        let max_corr = path
+    )))
+}
+
+/// Which optional columns the table of waypoint changes has.
+#[derive(Debug, Clone, Copy)]
+struct ChangeColumns {
+    /// CAD -> corrected (the CAD path is known).
+    cad: bool,
+    /// The 95 % bounds and whether the waypoint is extrapolated (every waypoint has one).
+    bounds: bool,
+}
+
+/// The table of waypoint changes; a row whose regeneration moved it beyond the allowed
+/// deviation is marked.
+fn change_table(path: &PathSummary, columns: ChangeColumns) -> Table {
+    let mut header = vec!["waypoint".to_string()];
+    if columns.cad {
+        header.push("CAD -> corrected (mm)".into());
+    }
+    header.push("corrected -> regenerated (mm)".into());
+    header.push("corrected -> regenerated (deg)".into());
+    if columns.bounds {
+        header.push("95 % bound (mm)".into());
+        header.push("95 % bound (deg)".into());
+        header.push("extrapolated".into());
+    }
+    Table {
+        class: "",
+        header,
+        classes: path
             .changes
             .iter()
-            .filter_map(|c| c.correction_m)
-            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
-        let max_regen = path
+            .map(|c| {
+                if c.regeneration_m > path.allowed_position_m
+                    || c.regeneration_rad > path.allowed_rotation_rad
+                {
+                    "bad"
+                } else {
+                    ""
+                }
+            })
+            .collect(),
+        rows: path
             .changes
             .iter()
-            .map(|c| c.regeneration_m)
-            .fold(0.0, f64::max);
-        let max_regen_rot = path
-            .changes
-            .iter()
-            .map(|c| c.regeneration_rad)
-            .fold(0.0, f64::max);
-        b.push(Block::Para(format!(
-            "{}The regenerated waypoints lie at most {} mm and {} deg from the corrected ones.",
-            max_corr
-                .map(|m| format!("The correction moved the waypoints by up to {} mm. ", mm(m)))
-                .unwrap_or_default(),
-            mm(max_regen),
-            deg(max_regen_rot)
-        )));
-        let has_cad = max_corr.is_some();
-        let has_bounds = !path.changes.is_empty() && path.changes.iter().all(|c| c.bound.is_some());
-        if has_bounds {
-            let worst = path
-                .changes
-                .iter()
-                .filter_map(|c| c.bound.map(|b| (c, b)))
-                .max_by(|a, b| a.1.position_95_m.total_cmp(&b.1.position_95_m));
-            let extrapolated = path
-                .changes
-                .iter()
-                .filter(|c| c.bound.is_some_and(|b| b.extrapolated))
-                .count();
-            if let Some((c, bound)) = worst {
-                b.push(Block::Para(format!(
-                    "Error bars: each corrected waypoint lies within the bound below of where it belongs on the real work object, with 95 % probability, as far as the measurement noise of the point pairs goes (not the robot's own accuracy). The largest is {} mm / {} deg at {}.{}",
-                    mm(bound.position_95_m),
-                    deg(bound.rotation_95_rad),
-                    c.label,
-                    if extrapolated > 0 {
-                        format!(
-                            " {extrapolated} waypoint(s) lie outside the region of the measured points (marked \"yes\"): their correction is extrapolated, and the bound grows with the distance."
-                        )
-                    } else {
-                        String::new()
-                    }
-                )));
-            }
-        }
-        let mut header = vec!["waypoint".to_string()];
-        if has_cad {
-            header.push("CAD -> corrected (mm)".into());
-        }
-        header.push("corrected -> regenerated (mm)".into());
-        header.push("corrected -> regenerated (deg)".into());
-        if has_bounds {
-            header.push("95 % bound (mm)".into());
-            header.push("95 % bound (deg)".into());
-            header.push("extrapolated".into());
-        }
-        b.push(Block::Table(Table {
-            class: "",
-            header,
-            classes: path
-                .changes
-                .iter()
-                .map(|c| {
-                    if c.regeneration_m > path.allowed_position_m
-                        || c.regeneration_rad > path.allowed_rotation_rad
-                    {
-                        "bad"
-                    } else {
-                        ""
-                    }
-                })
-                .collect(),
-            rows: path
-                .changes
-                .iter()
-                .map(|c| {
-                    let mut row = vec![c.label.clone()];
-                    if has_cad {
-                        row.push(c.correction_m.map_or("-".into(), mm));
-                    }
-                    row.push(mm(c.regeneration_m));
-                    row.push(deg(c.regeneration_rad));
-                    if has_bounds && let Some(bound) = c.bound {
-                        row.push(mm(bound.position_95_m));
-                        row.push(deg(bound.rotation_95_rad));
-                        row.push(if bound.extrapolated { "yes" } else { "no" }.into());
-                    }
-                    row
-                })
-                .collect(),
-        }));
+            .map(|c| change_row(c, columns))
+            .collect(),
     }
+}
 
-    b.push(Block::Heading("What to do next".into()));
-    b.push(Block::List(input.next_steps()));
-    if !input.notes.is_empty() {
-        b.push(Block::Heading("Notes".into()));
-        for n in &input.notes {
-            b.push(Block::Para(n.clone()));
-        }
+/// The cells of one waypoint's row of the change table.
+fn change_row(c: &WaypointChange, columns: ChangeColumns) -> Vec<String> {
+    let mut row = vec![c.label.clone()];
+    if columns.cad {
+        row.push(c.correction_m.map_or("-".into(), mm));
     }
-    b
+    row.push(mm(c.regeneration_m));
+    row.push(deg(c.regeneration_rad));
+    if columns.bounds
+        && let Some(bound) = c.bound
+    {
+        row.push(mm(bound.position_95_m));
+        row.push(deg(bound.rotation_95_rad));
+        row.push(if bound.extrapolated { "yes" } else { "no" }.into());
+    }
+    row
 }
 
 fn title_of(input: &ReportInput) -> String {
