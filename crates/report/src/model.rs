@@ -283,70 +283,7 @@ impl PathSummary {
         cad: Option<&Path>,
         waypoint_lines: Option<&[usize]>,
     ) -> PathSummary {
-        let at = |w: usize| -> f64 {
-            regen
-                .waypoint_samples
-                .get(w)
-                .and_then(|&k| regen.samples.get(k))
-                .map_or(0.0, |s| s.path_length_m)
-        };
-        let line_of = |w: usize| waypoint_lines.and_then(|l| l.get(w).copied());
-        let name_of = |w: usize| match line_of(w) {
-            Some(line) => format!("line {line} (P{})", w + 1),
-            None => format!("P{}", w + 1),
-        };
-        let rows = verdict
-            .segments
-            .iter()
-            .map(|s| {
-                let first_problem_m = regen
-                    .samples
-                    .iter()
-                    .enumerate()
-                    .find(|(k, smp)| {
-                        smp.segment == s.to
-                            && !robocal_pathregen::sample_reasons(smp, &regen.params, *k == 0)
-                                .is_empty()
-                    })
-                    .map(|(_, smp)| smp.path_length_m);
-                VerdictRow {
-                    label: match line_of(s.to) {
-                        Some(line) => format!("line {line} (P{} -> P{})", s.from + 1, s.to + 1),
-                        None => format!("P{} -> P{}", s.from + 1, s.to + 1),
-                    },
-                    line: line_of(s.to),
-                    from: s.from,
-                    to: s.to,
-                    start_m: at(s.from),
-                    end_m: at(s.to),
-                    feasible: s.feasible,
-                    reasons: s.reasons.iter().map(|r| r.as_str().to_string()).collect(),
-                    max_position_deviation_m: s.max_position_deviation_m,
-                    max_rotation_deviation_rad: s.max_rotation_deviation_rad,
-                    min_manipulability: s.min_manipulability,
-                    first_problem_m,
-                }
-            })
-            .collect();
-        let changes = regen
-            .waypoint_samples
-            .iter()
-            .enumerate()
-            .filter_map(|(w, &k)| {
-                let s = regen.samples.get(k)?;
-                let correction_m = cad
-                    .and_then(|c| c.waypoints.get(w))
-                    .map(|c| (s.desired.translation.vector - c.pose.translation.vector).norm());
-                Some(WaypointChange {
-                    label: name_of(w),
-                    correction_m,
-                    regeneration_m: (s.achieved.translation.vector - s.desired.translation.vector)
-                        .norm(),
-                    regeneration_rad: s.achieved.rotation.angle_to(&s.desired.rotation),
-                    bound: None,
-                })
-            })
-            .collect();
+        let lines = WaypointLines(waypoint_lines);
         PathSummary {
             feasible: verdict.feasible,
             within_max_deviation: verdict.within_max_deviation,
@@ -361,7 +298,7 @@ impl PathSummary {
             w0_basis: regen.params.w0_basis.describe(),
             stretches: stretch_problems(regen, verdict),
             rule: regen.rule.clone(),
-            rows,
+            rows: verdict_rows(regen, verdict, lines),
             singular: verdict
                 .singular_regions
                 .iter()
@@ -372,9 +309,101 @@ impl PathSummary {
                     max_position_deviation_m: r.max_position_deviation_m,
                 })
                 .collect(),
-            changes,
+            changes: waypoint_changes(regen, cad, lines),
         }
     }
+}
+
+/// The 1-based program line of each waypoint, when the path came from a robot program.
+#[derive(Debug, Clone, Copy)]
+struct WaypointLines<'a>(Option<&'a [usize]>);
+
+impl WaypointLines<'_> {
+    /// The program line of waypoint `w` (0-based), if known.
+    fn line_of(self, w: usize) -> Option<usize> {
+        self.0.and_then(|l| l.get(w).copied())
+    }
+
+    /// What the report calls waypoint `w`: `line 12 (P3)`, or `P3` without a line.
+    fn name_of(self, w: usize) -> String {
+        match self.line_of(w) {
+            Some(line) => format!("line {line} (P{})", w + 1),
+            None => format!("P{}", w + 1),
+        }
+    }
+}
+
+/// One row per segment of the verdict: where it lies along the path, its verdict and
+/// reasons, and where its first infeasible sample lies.
+fn verdict_rows(regen: &Regeneration, verdict: &Verdict, lines: WaypointLines) -> Vec<VerdictRow> {
+    let at = |w: usize| -> f64 {
+        regen
+            .waypoint_samples
+            .get(w)
+            .and_then(|&k| regen.samples.get(k))
+            .map_or(0.0, |s| s.path_length_m)
+    };
+    verdict
+        .segments
+        .iter()
+        .map(|s| {
+            let first_problem_m = regen
+                .samples
+                .iter()
+                .enumerate()
+                .find(|(k, smp)| {
+                    smp.segment == s.to
+                        && !robocal_pathregen::sample_reasons(smp, &regen.params, *k == 0)
+                            .is_empty()
+                })
+                .map(|(_, smp)| smp.path_length_m);
+            VerdictRow {
+                label: match lines.line_of(s.to) {
+                    Some(line) => format!("line {line} (P{} -> P{})", s.from + 1, s.to + 1),
+                    None => format!("P{} -> P{}", s.from + 1, s.to + 1),
+                },
+                line: lines.line_of(s.to),
+                from: s.from,
+                to: s.to,
+                start_m: at(s.from),
+                end_m: at(s.to),
+                feasible: s.feasible,
+                reasons: s.reasons.iter().map(|r| r.as_str().to_string()).collect(),
+                max_position_deviation_m: s.max_position_deviation_m,
+                max_rotation_deviation_rad: s.max_rotation_deviation_rad,
+                min_manipulability: s.min_manipulability,
+                first_problem_m,
+            }
+        })
+        .collect()
+}
+
+/// How far the correction (from `cad`, when given) and the regeneration moved each waypoint
+/// that has a sample; no error bars yet.
+fn waypoint_changes(
+    regen: &Regeneration,
+    cad: Option<&Path>,
+    lines: WaypointLines,
+) -> Vec<WaypointChange> {
+    regen
+        .waypoint_samples
+        .iter()
+        .enumerate()
+        .filter_map(|(w, &k)| {
+            let s = regen.samples.get(k)?;
+            let correction_m = cad
+                .and_then(|c| c.waypoints.get(w))
+                .map(|c| (s.desired.translation.vector - c.pose.translation.vector).norm());
+            Some(WaypointChange {
+                label: lines.name_of(w),
+                correction_m,
+                regeneration_m: (s.achieved.translation.vector - s.desired.translation.vector)
+                    .norm(),
+                regeneration_rad: s.achieved.rotation.angle_to(&s.desired.rotation),
+                bound: None,
+            })
+        })
+        .collect()
 }
 
 /// The stretch problems of a verdict, in words.
@@ -448,110 +477,126 @@ impl ReportInput {
     pub fn next_steps(&self) -> Vec<String> {
         let mut steps = Vec::new();
         if let Some(reg) = &self.registration {
-            for p in reg.pairs.iter().filter(|p| p.outlier) {
-                steps.push(format!(
-                    "Re-measure point pair {} (residual {} mm{}): it disagrees with the other pairs; \
-                     a mis-touched point or a moved fixture. Fit again without it if it is wrong.",
-                    p.label,
-                    num(p.residual_m * 1e3, 2),
-                    p.leave_one_out_m
-                        .map(|l| format!(", {} mm when left out of the fit", num(l * 1e3, 2)))
-                        .unwrap_or_default()
-                ));
-            }
-            if reg.rms_m > reg.acceptable_rms_m {
-                steps.push(format!(
-                    "The registration RMS {} mm is above the acceptable {} mm: measure more points, \
-                     spread them wider over the work object, and check the tool centre point.",
-                    num(reg.rms_m * 1e3, 3),
-                    num(reg.acceptable_rms_m * 1e3, 3)
-                ));
-            }
-            if reg.pairs.len() < 4 {
-                steps.push(
-                    "Only three point pairs: the fit has no redundancy and cannot reveal a bad \
-                     point. Measure at least four, better six."
-                        .to_string(),
-                );
-            }
+            registration_steps(reg, &mut steps);
         }
         if let Some(path) = &self.path {
-            let has = |r: &str| {
-                path.rows
-                    .iter()
-                    .any(|row| row.reasons.iter().any(|x| x == r))
-            };
-            let lines = |r: &str| -> String {
-                let names: Vec<&str> = path
-                    .rows
-                    .iter()
-                    .filter(|row| row.reasons.iter().any(|x| x == r))
-                    .map(|row| row.label.as_str())
-                    .collect();
-                names.join(", ")
-            };
-            if has("unreachable") {
-                steps.push(format!(
-                    "Out of reach at {}: move the work object (or the robot) closer, or change \
-                     the tool orientation of these points.",
-                    lines("unreachable")
-                ));
-            }
-            if has("joint-limit") {
-                steps.push(format!(
-                    "A joint limit stops {}: try another start configuration (branch search) or \
-                     rotate the tool about its axis.",
-                    lines("joint-limit")
-                ));
-            }
-            if has("singular") {
-                steps.push(format!(
-                    "Near a singularity at {}: tilt the tool a few degrees there, or pick another \
-                     IK branch; the damped solution deviates from the path.",
-                    lines("singular")
-                ));
-            }
-            if has("joint-jump") {
-                steps.push(format!(
-                    "Configuration flip at {}: split the move with an intermediate point or use \
-                     a joint move there.",
-                    lines("joint-jump")
-                ));
-            }
-            if has("wrist-flip") {
-                steps.push(format!(
-                    "Wrist flip at {}: a joint swings far more than the tool turns (the wrist \
-                     passes near J5 = 0). Tilt the tool a few degrees along the stretch, or turn \
-                     it about its axis, so that the wrist stays away from the singularity.",
-                    lines("wrist-flip")
-                ));
-            }
-            if has("joint-speed") {
-                steps.push(format!(
-                    "A joint would exceed its velocity limit at {}: lower the programmed speed \
-                     there, or move the stretch away from the singularity that makes the joint \
-                     fast.",
-                    lines("joint-speed")
-                ));
-            }
-            if has("deviation") && !has("unreachable") && !has("singular") {
-                steps.push(format!(
-                    "The deviation exceeds the allowed maximum at {}.",
-                    lines("deviation")
-                ));
-            }
-            if path.feasible {
-                steps.push(
-                    "Load the corrected program, then run it once at reduced speed and check the \
-                     first points against the part."
-                        .to_string(),
-                );
-            }
+            path_steps(path, &mut steps);
         }
         if steps.is_empty() {
             steps.push("Nothing to do: the run found no problem.".to_string());
         }
         steps
+    }
+}
+
+/// The advice on the registration: re-measure each outlier, improve a fit whose RMS is above
+/// the acceptable one, measure more than three pairs.
+fn registration_steps(reg: &RegistrationSummary, steps: &mut Vec<String>) {
+    for p in reg.pairs.iter().filter(|p| p.outlier) {
+        steps.push(format!(
+            "Re-measure point pair {} (residual {} mm{}): it disagrees with the other pairs; \
+             a mis-touched point or a moved fixture. Fit again without it if it is wrong.",
+            p.label,
+            num(p.residual_m * 1e3, 2),
+            p.leave_one_out_m
+                .map(|l| format!(", {} mm when left out of the fit", num(l * 1e3, 2)))
+                .unwrap_or_default()
+        ));
+    }
+    if reg.rms_m > reg.acceptable_rms_m {
+        steps.push(format!(
+            "The registration RMS {} mm is above the acceptable {} mm: measure more points, \
+             spread them wider over the work object, and check the tool centre point.",
+            num(reg.rms_m * 1e3, 3),
+            num(reg.acceptable_rms_m * 1e3, 3)
+        ));
+    }
+    if reg.pairs.len() < 4 {
+        steps.push(
+            "Only three point pairs: the fit has no redundancy and cannot reveal a bad \
+             point. Measure at least four, better six."
+                .to_string(),
+        );
+    }
+}
+
+/// The advice for each reason a segment can have, in the order given: the reason as
+/// `report.json` writes it, the words before the names of its segments, and what to do.
+const REASON_ADVICE: [(&str, &str, &str); 6] = [
+    (
+        "unreachable",
+        "Out of reach at",
+        "move the work object (or the robot) closer, or change \
+         the tool orientation of these points.",
+    ),
+    (
+        "joint-limit",
+        "A joint limit stops",
+        "try another start configuration (branch search) or \
+         rotate the tool about its axis.",
+    ),
+    (
+        "singular",
+        "Near a singularity at",
+        "tilt the tool a few degrees there, or pick another \
+         IK branch; the damped solution deviates from the path.",
+    ),
+    (
+        "joint-jump",
+        "Configuration flip at",
+        "split the move with an intermediate point or use \
+         a joint move there.",
+    ),
+    (
+        "wrist-flip",
+        "Wrist flip at",
+        "a joint swings far more than the tool turns (the wrist \
+         passes near J5 = 0). Tilt the tool a few degrees along the stretch, or turn \
+         it about its axis, so that the wrist stays away from the singularity.",
+    ),
+    (
+        "joint-speed",
+        "A joint would exceed its velocity limit at",
+        "lower the programmed speed \
+         there, or move the stretch away from the singularity that makes the joint \
+         fast.",
+    ),
+];
+
+/// The advice for each reason some segment of the path has, naming those segments, in a
+/// fixed order; loading the program when the path is feasible.
+fn path_steps(path: &PathSummary, steps: &mut Vec<String>) {
+    let has = |r: &str| {
+        path.rows
+            .iter()
+            .any(|row| row.reasons.iter().any(|x| x == r))
+    };
+    let lines = |r: &str| -> String {
+        let names: Vec<&str> = path
+            .rows
+            .iter()
+            .filter(|row| row.reasons.iter().any(|x| x == r))
+            .map(|row| row.label.as_str())
+            .collect();
+        names.join(", ")
+    };
+    for (reason, before, advice) in REASON_ADVICE {
+        if has(reason) {
+            steps.push(format!("{before} {}: {advice}", lines(reason)));
+        }
+    }
+    if has("deviation") && !has("unreachable") && !has("singular") {
+        steps.push(format!(
+            "The deviation exceeds the allowed maximum at {}.",
+            lines("deviation")
+        ));
+    }
+    if path.feasible {
+        steps.push(
+            "Load the corrected program, then run it once at reduced speed and check the \
+             first points against the part."
+                .to_string(),
+        );
     }
 }
 
@@ -628,5 +673,62 @@ mod tests {
             !steps.iter().any(|s| s.contains("Load the corrected")),
             "{steps:?}"
         );
+    }
+
+    #[test]
+    fn every_reason_of_a_segment_gets_its_advice_in_a_fixed_order() {
+        let row = VerdictRow {
+            label: "line 7 (P1 -> P2)".into(),
+            line: Some(7),
+            from: 0,
+            to: 1,
+            start_m: 0.0,
+            end_m: 0.1,
+            feasible: false,
+            reasons: [
+                "joint-speed",
+                "wrist-flip",
+                "joint-jump",
+                "singular",
+                "joint-limit",
+                "unreachable",
+            ]
+            .map(String::from)
+            .to_vec(),
+            max_position_deviation_m: 0.0,
+            max_rotation_deviation_rad: 0.0,
+            min_manipulability: 0.0,
+            first_problem_m: None,
+        };
+        let input = ReportInput {
+            path: Some(PathSummary {
+                feasible: false,
+                within_max_deviation: false,
+                samples: 2,
+                path_length_m: 0.1,
+                max_position_deviation_m: 0.0,
+                max_rotation_deviation_rad: 0.0,
+                allowed_position_m: 0.001,
+                allowed_rotation_rad: 0.01,
+                min_manipulability: 0.0,
+                w0: 0.01,
+                w0_basis: "given".into(),
+                stretches: Vec::new(),
+                rule: "dls".into(),
+                rows: vec![row],
+                singular: vec![],
+                changes: vec![],
+            }),
+            ..ReportInput::default()
+        };
+        let expected = [
+            "Out of reach at line 7 (P1 -> P2): move the work object (or the robot) closer, or change the tool orientation of these points.",
+            "A joint limit stops line 7 (P1 -> P2): try another start configuration (branch search) or rotate the tool about its axis.",
+            "Near a singularity at line 7 (P1 -> P2): tilt the tool a few degrees there, or pick another IK branch; the damped solution deviates from the path.",
+            "Configuration flip at line 7 (P1 -> P2): split the move with an intermediate point or use a joint move there.",
+            "Wrist flip at line 7 (P1 -> P2): a joint swings far more than the tool turns (the wrist passes near J5 = 0). Tilt the tool a few degrees along the stretch, or turn it about its axis, so that the wrist stays away from the singularity.",
+            "A joint would exceed its velocity limit at line 7 (P1 -> P2): lower the programmed speed there, or move the stretch away from the singularity that makes the joint fast.",
+        ];
+        assert_eq!(input.next_steps(), expected);
     }
 }
