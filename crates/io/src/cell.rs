@@ -438,22 +438,8 @@ impl CellSpec {
     /// # Ok::<(), robocal_io::IoError>(())
     /// ```
     pub fn parse(text: &str, source: &str) -> Result<CellSpec> {
-        let raw: RawCell = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            cell_err(
-                source,
-                &line.map_or("toml".into(), |l| format!("line {l}")),
-                e.message().to_string(),
-            )
-        })?;
-        let length_unit: LengthUnit = raw.length_unit.as_deref().unwrap_or("mm").parse().map_err(
-            |e: robocal_kinematics::KinematicsError| cell_err(source, "length_unit", e.to_string()),
-        )?;
-        let angle_unit: AngleUnit = raw.angle_unit.as_deref().unwrap_or("deg").parse().map_err(
-            |e: robocal_kinematics::KinematicsError| cell_err(source, "angle_unit", e.to_string()),
-        )?;
+        let raw = raw_cell(text, source)?;
+        let (length_unit, angle_unit) = file_units(&raw, source)?;
         let l = length_unit.to_si_factor();
         let a = angle_unit.to_si_factor();
         let tool = match &raw.tool {
@@ -472,58 +458,16 @@ impl CellSpec {
             None => None,
             Some(joints) => Some(controller_joints(source, joints)?),
         };
-        let base_from_object = match (&raw.base_from_object, &raw.base_from_object_matrix) {
-            (Some(_), Some(_)) => {
-                return Err(cell_err(
-                    source,
-                    "base_from_object",
-                    "give either base_from_object or base_from_object_matrix, not both",
-                ));
-            }
-            (Some(v), None) => pose6(source, "base_from_object", v, l, a)?,
-            (None, Some(m)) => matrix_pose(source, "base_from_object_matrix", m, l)?,
-            (None, None) => {
-                return Err(cell_err(
-                    source,
-                    "base_from_object",
-                    "missing: the virtual work object's pose in the robot base frame",
-                ));
-            }
-        };
+        let base_from_object = base_from_object(
+            source,
+            raw.base_from_object.as_deref(),
+            raw.base_from_object_matrix.as_deref(),
+            (l, a),
+        )?;
         if let Some(q) = &raw.start_joints {
             finite_all(source, "start_joints", q)?;
         }
-        let (method, reg_pairs, sigma_mm) = match raw.registration {
-            Some(r) => (r.method, r.pairs, r.measurement_sigma_mm),
-            None => (None, None, None),
-        };
-        let measurement_sigma_m = match sigma_mm {
-            Some(v) if !(v.is_finite() && v > 0.0) => {
-                return Err(cell_err(
-                    source,
-                    "registration.measurement_sigma_mm",
-                    format!("must be a positive number of millimetres, got {v}"),
-                ));
-            }
-            Some(v) => Some(v * 1e-3),
-            None => None,
-        };
-        let method = match method {
-            Some(name) => name
-                .parse()
-                .map_err(|e: String| cell_err(source, "registration.method", e))?,
-            None => robocal_registration::Method::Rigid,
-        };
-        let pairs = match (raw.pairs, reg_pairs) {
-            (Some(_), Some(_)) => {
-                return Err(cell_err(
-                    source,
-                    "pairs",
-                    "given both at the top level and in [registration]: keep one",
-                ));
-            }
-            (a, b) => a.or(b),
-        };
+        let registration = registration_settings(source, raw.registration, raw.pairs)?;
         let path_frame = match raw.path_frame.as_deref() {
             None => PathFrame::Base,
             Some(f) => f
@@ -547,8 +491,8 @@ impl CellSpec {
             start_joints: raw.start_joints,
             length_unit,
             angle_unit,
-            registration_method: method,
-            pairs,
+            registration_method: registration.method,
+            pairs: registration.pairs,
             path: raw.path,
             program: raw.program,
             path_frame,
@@ -558,9 +502,115 @@ impl CellSpec {
             base_from_model,
             controller_joints,
             tool_axis_free: raw.tool_axis_free.unwrap_or(false),
-            measurement_sigma_m,
+            measurement_sigma_m: registration.measurement_sigma_m,
             mode: raw.mode,
             w0: raw.w0,
         })
     }
+}
+
+/// The cell file's TOML as its raw fields; a syntax error or an unknown field names its
+/// line.
+fn raw_cell(text: &str, source: &str) -> Result<RawCell> {
+    toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        cell_err(
+            source,
+            &line.map_or("toml".into(), |l| format!("line {l}")),
+            e.message().to_string(),
+        )
+    })
+}
+
+/// The file's `length_unit` (default mm) and `angle_unit` (default deg).
+fn file_units(raw: &RawCell, source: &str) -> Result<(LengthUnit, AngleUnit)> {
+    let length_unit: LengthUnit = raw.length_unit.as_deref().unwrap_or("mm").parse().map_err(
+        |e: robocal_kinematics::KinematicsError| cell_err(source, "length_unit", e.to_string()),
+    )?;
+    let angle_unit: AngleUnit = raw.angle_unit.as_deref().unwrap_or("deg").parse().map_err(
+        |e: robocal_kinematics::KinematicsError| cell_err(source, "angle_unit", e.to_string()),
+    )?;
+    Ok((length_unit, angle_unit))
+}
+
+/// The virtual work object's pose, from exactly one of `base_from_object` (a pose) and
+/// `base_from_object_matrix` (a 4x4 matrix); `(l, a)` are the file's SI factors of length
+/// and angle.
+fn base_from_object(
+    source: &str,
+    pose: Option<&[f64]>,
+    matrix: Option<&[Vec<f64>]>,
+    (l, a): (f64, f64),
+) -> Result<Isometry3<f64>> {
+    match (pose, matrix) {
+        (Some(_), Some(_)) => Err(cell_err(
+            source,
+            "base_from_object",
+            "give either base_from_object or base_from_object_matrix, not both",
+        )),
+        (Some(v), None) => pose6(source, "base_from_object", v, l, a),
+        (None, Some(m)) => matrix_pose(source, "base_from_object_matrix", m, l),
+        (None, None) => Err(cell_err(
+            source,
+            "base_from_object",
+            "missing: the virtual work object's pose in the robot base frame",
+        )),
+    }
+}
+
+/// The registration settings of a cell file, checked.
+struct RegistrationSettings {
+    /// `[registration] method` (default rigid).
+    method: robocal_registration::Method,
+    /// The point-pair file, from the top level or `[registration]`.
+    pairs: Option<String>,
+    /// `[registration] measurement_sigma_mm`, in metres.
+    measurement_sigma_m: Option<f64>,
+}
+
+/// The `[registration]` section and the top-level `pairs` (`top_pairs`): a positive sigma,
+/// a known method, the pairs file given in one place at most.
+fn registration_settings(
+    source: &str,
+    registration: Option<RawRegistration>,
+    top_pairs: Option<String>,
+) -> Result<RegistrationSettings> {
+    let (method, reg_pairs, sigma_mm) = match registration {
+        Some(r) => (r.method, r.pairs, r.measurement_sigma_mm),
+        None => (None, None, None),
+    };
+    let measurement_sigma_m = match sigma_mm {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            return Err(cell_err(
+                source,
+                "registration.measurement_sigma_mm",
+                format!("must be a positive number of millimetres, got {v}"),
+            ));
+        }
+        Some(v) => Some(v * 1e-3),
+        None => None,
+    };
+    let method = match method {
+        Some(name) => name
+            .parse()
+            .map_err(|e: String| cell_err(source, "registration.method", e))?,
+        None => robocal_registration::Method::Rigid,
+    };
+    let pairs = match (top_pairs, reg_pairs) {
+        (Some(_), Some(_)) => {
+            return Err(cell_err(
+                source,
+                "pairs",
+                "given both at the top level and in [registration]: keep one",
+            ));
+        }
+        (a, b) => a.or(b),
+    };
+    Ok(RegistrationSettings {
+        method,
+        pairs,
+        measurement_sigma_m,
+    })
 }
