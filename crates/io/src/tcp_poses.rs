@@ -15,7 +15,7 @@ use nalgebra::Isometry3;
 use robocal_kinematics::pose::{AngleUnit, LengthUnit, Units, pose_from_xyzrpy};
 use robocal_registration::{MAX_TCP_POSES, TcpRole};
 
-use crate::columns::{Quantity, TextTable, find_column};
+use crate::columns::{Quantity, ResolvedColumn, TextTable, find_column};
 use crate::error::{IoError, Result};
 
 /// What one row of a poses file measured.
@@ -82,42 +82,60 @@ pub fn parse_tcp_poses_csv(text: &str, angle: AngleUnit, source: &str) -> Result
         length: LengthUnit::Mm,
         angle,
     };
-    let parse_error = |line: usize, column: usize, message: String| IoError::Parse {
+    let layout = pose_layout(&table, units, source)?;
+    check_row_count(&table, source)?;
+    let mut rows = Vec::with_capacity(table.rows.len());
+    for (r, (line, cells)) in table.rows.iter().enumerate() {
+        rows.push(TcpPoseRow {
+            line: *line,
+            role: row_role(&layout, *line, cells, source)?,
+            reading: row_reading(&table, &layout, r)?,
+        });
+    }
+    Ok(TcpPoses {
+        source_name: source.to_string(),
+        rows,
+        joint_count: layout.pose.is_none().then_some(layout.joints.len()),
+    })
+}
+
+/// A parse error in `source` at `line` and `column`.
+fn parse_error(source: &str, line: usize, column: usize, message: String) -> IoError {
+    IoError::Parse {
         source_name: source.to_string(),
         line,
         column,
         message,
-    };
+    }
+}
+
+/// The columns of a poses file: joint readings or a flange pose, and the role.
+struct PoseLayout {
+    /// `q1..qn` (empty for flange poses).
+    joints: Vec<ResolvedColumn>,
+    /// `x, y, z, u, v, w` of flange poses (`None` for joint readings).
+    pose: Option<Vec<ResolvedColumn>>,
+    /// The `role` column, if any.
+    role: Option<usize>,
+}
+
+/// The layout the header gives: joint columns or flange pose columns, not both and not
+/// neither.
+fn pose_layout(table: &TextTable, units: Units, source: &str) -> Result<PoseLayout> {
     let header_line = table.header_line;
-    let find = |base: &str, quantity: Quantity| {
-        find_column(&table.headers, base, quantity, units, source, header_line)
-    };
-    // Joint columns q1, q2, ... in order, without gaps.
-    let mut joints = Vec::new();
-    while let Some(c) = find(&format!("q{}", joints.len() + 1), Quantity::Angle)? {
-        joints.push(c);
-    }
-    for (index, raw) in table.headers.iter().enumerate() {
-        let name = raw.trim().to_ascii_lowercase();
-        let (base, _) = crate::columns::split_unit(&name);
-        if let Some(k) = base.strip_prefix('q').and_then(|k| k.parse::<usize>().ok())
-            && (k == 0 || k > joints.len())
-        {
-            return Err(parse_error(
-                header_line,
-                index + 1,
-                format!(
-                    "column '{}': joint columns are q1..qn without gaps (found q1..q{})",
-                    raw.trim(),
-                    joints.len()
-                ),
-            ));
-        }
-    }
-    let x = find("x", Quantity::Length)?;
-    let pose_columns = match (&x, joints.is_empty()) {
+    let joints = joint_columns(table, units, source)?;
+    let x = find_column(
+        &table.headers,
+        "x",
+        Quantity::Length,
+        units,
+        source,
+        header_line,
+    )?;
+    let pose = match (&x, joints.is_empty()) {
         (Some(_), false) => {
             return Err(parse_error(
+                source,
                 header_line,
                 1,
                 "the header has both joint readings (q1..) and flange poses (x,y,z,u,v,w); \
@@ -127,6 +145,7 @@ pub fn parse_tcp_poses_csv(text: &str, angle: AngleUnit, source: &str) -> Result
         }
         (None, true) => {
             return Err(parse_error(
+                source,
                 header_line,
                 1,
                 format!(
@@ -138,10 +157,51 @@ pub fn parse_tcp_poses_csv(text: &str, angle: AngleUnit, source: &str) -> Result
         (Some(_), true) => Some(table.resolve(&POSE_COLUMNS, units)?),
         (None, false) => None,
     };
-    let role_column = table
+    let role = table
         .headers
         .iter()
         .position(|h| h.trim().eq_ignore_ascii_case("role"));
+    Ok(PoseLayout { joints, pose, role })
+}
+
+/// The joint columns `q1, q2, ...` in order; a `q` column beyond them (a gap, or `q0`) is an
+/// error.
+fn joint_columns(table: &TextTable, units: Units, source: &str) -> Result<Vec<ResolvedColumn>> {
+    let header_line = table.header_line;
+    let mut joints = Vec::new();
+    while let Some(c) = find_column(
+        &table.headers,
+        &format!("q{}", joints.len() + 1),
+        Quantity::Angle,
+        units,
+        source,
+        header_line,
+    )? {
+        joints.push(c);
+    }
+    for (index, raw) in table.headers.iter().enumerate() {
+        let name = raw.trim().to_ascii_lowercase();
+        let (base, _) = crate::columns::split_unit(&name);
+        if let Some(k) = base.strip_prefix('q').and_then(|k| k.parse::<usize>().ok())
+            && (k == 0 || k > joints.len())
+        {
+            return Err(parse_error(
+                source,
+                header_line,
+                index + 1,
+                format!(
+                    "column '{}': joint columns are q1..qn without gaps (found q1..q{})",
+                    raw.trim(),
+                    joints.len()
+                ),
+            ));
+        }
+    }
+    Ok(joints)
+}
+
+/// At least one row, at most `MAX_TCP_POSES`.
+fn check_row_count(table: &TextTable, source: &str) -> Result<()> {
     if table.rows.is_empty() {
         return Err(IoError::Empty {
             source_name: source.to_string(),
@@ -157,45 +217,41 @@ pub fn parse_tcp_poses_csv(text: &str, angle: AngleUnit, source: &str) -> Result
             ),
         });
     }
-    let mut rows = Vec::with_capacity(table.rows.len());
-    for (r, (line, cells)) in table.rows.iter().enumerate() {
-        let role = match role_column {
-            Some(c) => {
-                let cell = cells.get(c).map_or("", |s| s.trim());
-                if cell.is_empty() {
-                    TcpRole::Point
-                } else {
-                    cell.parse::<TcpRole>()
-                        .map_err(|e| parse_error(*line, c + 1, format!("role: {e}")))?
-                }
-            }
-            None => TcpRole::Point,
-        };
-        let reading = match &pose_columns {
-            Some(columns) => {
-                let v = columns
-                    .iter()
-                    .map(|c| table.si(r, c))
-                    .collect::<Result<Vec<f64>>>()?;
-                FlangeReading::Pose(pose_from_xyzrpy([v[0], v[1], v[2], v[3], v[4], v[5]]))
-            }
-            None => FlangeReading::Joints(
-                joints
-                    .iter()
-                    .map(|c| table.si(r, c))
-                    .collect::<Result<Vec<f64>>>()?,
-            ),
-        };
-        rows.push(TcpPoseRow {
-            line: *line,
-            role,
-            reading,
-        });
+    Ok(())
+}
+
+/// The role of a row (file line `line`): its `role` cell, `point` when empty or without a
+/// role column.
+fn row_role(layout: &PoseLayout, line: usize, cells: &[String], source: &str) -> Result<TcpRole> {
+    let Some(c) = layout.role else {
+        return Ok(TcpRole::Point);
+    };
+    let cell = cells.get(c).map_or("", |s| s.trim());
+    if cell.is_empty() {
+        Ok(TcpRole::Point)
+    } else {
+        cell.parse::<TcpRole>()
+            .map_err(|e| parse_error(source, line, c + 1, format!("role: {e}")))
     }
-    Ok(TcpPoses {
-        source_name: source.to_string(),
-        rows,
-        joint_count: pose_columns.is_none().then_some(joints.len()),
+}
+
+/// What row `r` (0-based) measured, SI: the flange pose or the joint readings.
+fn row_reading(table: &TextTable, layout: &PoseLayout, r: usize) -> Result<FlangeReading> {
+    Ok(match &layout.pose {
+        Some(columns) => {
+            let v = columns
+                .iter()
+                .map(|c| table.si(r, c))
+                .collect::<Result<Vec<f64>>>()?;
+            FlangeReading::Pose(pose_from_xyzrpy([v[0], v[1], v[2], v[3], v[4], v[5]]))
+        }
+        None => FlangeReading::Joints(
+            layout
+                .joints
+                .iter()
+                .map(|c| table.si(r, c))
+                .collect::<Result<Vec<f64>>>()?,
+        ),
     })
 }
 
