@@ -257,21 +257,9 @@ impl Report {
     /// 1-based index, each followed by its distance along the path; a waypoint beyond
     /// `names` keeps its index.
     pub fn summary_named(&self, names: &[String]) -> String {
-        let name = |w: usize| match names.get(w) {
-            Some(n) => n.clone(),
-            None => (w + 1).to_string(),
-        };
+        let names = WaypointNames(names);
         let mut out = String::new();
-        let verdict = if self.feasible && self.tool_axis.rotated() {
-            "NOT FEASIBLE as programmed; FEASIBLE with the tool turned about its z axis (tool_axis_free, see below)"
-        } else if self.feasible {
-            "FEASIBLE: the robot follows the path within tolerance"
-        } else if self.within_max_deviation {
-            "NOT FEASIBLE as programmed, but the regenerated path stays within the allowed deviation"
-        } else {
-            "NOT FEASIBLE: the regenerated path deviates beyond the allowed maximum"
-        };
-        out.push_str(&format!("{verdict}\n"));
+        out.push_str(&format!("{}\n", self.verdict_line()));
         out.push_str(&format!(
             "  {} samples over {:.1} mm; max deviation {:.3} mm / {:.3} deg; smallest W {:.4} (W0 = {}); largest joint step {:.3} deg\n",
             self.samples,
@@ -284,12 +272,34 @@ impl Report {
         ));
         out.push_str(&self.start_summary());
         out.push_str(&self.tool_axis_summary());
+        self.infeasible_lines(names, &mut out);
+        self.stretch_lines(names, &mut out);
+        self.approach_lines(names, &mut out);
+        out
+    }
+
+    /// The first line of the summary: the verdict in words.
+    fn verdict_line(&self) -> &'static str {
+        if self.feasible && self.tool_axis.rotated() {
+            "NOT FEASIBLE as programmed; FEASIBLE with the tool turned about its z axis (tool_axis_free, see below)"
+        } else if self.feasible {
+            "FEASIBLE: the robot follows the path within tolerance"
+        } else if self.within_max_deviation {
+            "NOT FEASIBLE as programmed, but the regenerated path stays within the allowed deviation"
+        } else {
+            "NOT FEASIBLE: the regenerated path deviates beyond the allowed maximum"
+        }
+    }
+
+    /// One line per infeasible segment and per infeasible waypoint, with the reasons and the
+    /// deviation.
+    fn infeasible_lines(&self, names: WaypointNames, out: &mut String) {
         for s in self.segments.iter().filter(|s| !s.feasible) {
             let reasons: Vec<&str> = s.reasons.iter().map(|r| r.as_str()).collect();
             out.push_str(&format!(
                 "  segment {} -> {} ({}): {} (max deviation {:.3} mm)\n",
-                name(s.from),
-                name(s.to),
+                names.name(s.from),
+                names.name(s.to),
                 s.move_type.as_str(),
                 reasons.join(", "),
                 s.max_position_deviation_m * 1e3
@@ -299,12 +309,17 @@ impl Report {
             let reasons: Vec<&str> = w.reasons.iter().map(|r| r.as_str()).collect();
             out.push_str(&format!(
                 "  point {}: {} (deviation {:.3} mm / {:.3} deg)\n",
-                name(w.index),
+                names.name(w.index),
                 reasons.join(", "),
                 w.position_deviation_m * 1e3,
                 w.rotation_deviation_rad.to_degrees()
             ));
         }
+    }
+
+    /// One line per problem over a stretch of the path: near-singular regions, wrist flips
+    /// and joint-speed excesses, with where they lie along the path.
+    fn stretch_lines(&self, names: WaypointNames, out: &mut String) {
         for r in &self.singular_regions {
             out.push_str(&format!(
                 "  near-singular from {:.1} mm to {:.1} mm along the path (W down to {:.5})\n",
@@ -322,8 +337,8 @@ impl Report {
                 f.tool_rotation_rad.to_degrees(),
                 f.start_m * 1e3,
                 f.end_m * 1e3,
-                name(f.segments[0].max(1) - 1),
-                name(f.segments[1]),
+                names.name(f.segments[0].max(1) - 1),
+                names.name(f.segments[1]),
                 self.params.wrist_flip_angle_rad.to_degrees(),
                 self.params.wrist_flip_travel_m * 1e3
             ));
@@ -341,17 +356,21 @@ impl Report {
                 e.required_rad_per_s * f,
                 e.limit_rad_per_s * f,
                 e.speed_m_s * 1e3,
-                name(e.segment - 1),
-                name(e.segment),
+                names.name(e.segment - 1),
+                names.name(e.segment),
                 e.at_m * 1e3,
                 e.samples_over
             ));
         }
+    }
+
+    /// One line per approach segment: whether its length and direction were preserved.
+    fn approach_lines(&self, names: WaypointNames, out: &mut String) {
         for a in &self.approach_segments {
             out.push_str(&format!(
                 "  approach {} -> {}: {} (length error {:.3} mm, direction error {:.3} deg)\n",
-                name(a.from),
-                name(a.to),
+                names.name(a.from),
+                names.name(a.to),
                 if a.preserved {
                     "preserved"
                 } else {
@@ -361,7 +380,21 @@ impl Report {
                 a.angle_error_rad.to_degrees()
             ));
         }
-        out
+    }
+}
+
+/// The names of the waypoints in a summary, one per waypoint; a waypoint beyond them is
+/// called by its 1-based index.
+#[derive(Debug, Clone, Copy)]
+struct WaypointNames<'a>(&'a [String]);
+
+impl WaypointNames<'_> {
+    /// The name of waypoint `w` (0-based).
+    fn name(self, w: usize) -> String {
+        match self.0.get(w) {
+            Some(n) => n.clone(),
+            None => (w + 1).to_string(),
+        }
     }
 }
 
