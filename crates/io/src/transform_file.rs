@@ -196,6 +196,24 @@ pub fn parse_transform_json(text: &str, source: &str) -> Result<TransformFile> {
             format!("line {}, column {}: {e}", e.line(), e.column()),
         )
     })?;
+    let m = matrix_of(&doc, source)?;
+    if let Some(units) = doc.get("units")
+        && units.as_str() != Some("m")
+    {
+        return Err(transform_err(
+            source,
+            format!("\"units\" is {units}, expected \"m\" (the matrix translation is in metres)"),
+        ));
+    }
+    Ok(TransformFile {
+        frames: frames_of(&doc, source)?,
+        matrix: m,
+        source_name: source.to_string(),
+    })
+}
+
+/// The document's `"matrix"`: 4 rows of 4 numbers.
+fn matrix_of(doc: &serde_json::Value, source: &str) -> Result<Matrix4<f64>> {
     let rows = doc
         .get("matrix")
         .and_then(|m| m.as_array())
@@ -220,14 +238,12 @@ pub fn parse_transform_json(text: &str, source: &str) -> Result<TransformFile> {
             })?;
         }
     }
-    if let Some(units) = doc.get("units")
-        && units.as_str() != Some("m")
-    {
-        return Err(transform_err(
-            source,
-            format!("\"units\" is {units}, expected \"m\" (the matrix translation is in metres)"),
-        ));
-    }
+    Ok(m)
+}
+
+/// The frames the document names: `"frame": {"to", "from"}`, or the older `compose` output's
+/// `"frames": "real_from_virtual"`; `None` when it names none.
+fn frames_of(doc: &serde_json::Value, source: &str) -> Result<Option<TransformFrames>> {
     let frame_name = |v: Option<&serde_json::Value>, key: &str| -> Result<FrameName> {
         let text = v
             .and_then(|v| v.as_str())
@@ -241,7 +257,7 @@ pub fn parse_transform_json(text: &str, source: &str) -> Result<TransformFile> {
             )
         })
     };
-    let frames = if let Some(f) = doc.get("frame") {
+    Ok(if let Some(f) = doc.get("frame") {
         Some(TransformFrames {
             to: frame_name(f.get("to"), "to")?,
             from: frame_name(f.get("from"), "from")?,
@@ -264,11 +280,6 @@ pub fn parse_transform_json(text: &str, source: &str) -> Result<TransformFile> {
         })
     } else {
         None
-    };
-    Ok(TransformFile {
-        frames,
-        matrix: m,
-        source_name: source.to_string(),
     })
 }
 
