@@ -35,21 +35,21 @@
 //! never rewritten; its dialect's [`crate::Dialect::recheck_configuration`] says per target
 //! whether the reached joints agree.
 
+mod frame;
+mod scope;
+mod targets;
+
 use std::collections::HashMap;
 
 use nalgebra::Isometry3;
 use robocal_kinematics::Robot;
 
-use crate::config;
-use crate::dialect::dialect_by_name;
-use crate::error::{Location, PoseMismatch, ProgramError, Result};
-use crate::model::{
-    CartesianTarget, Configuration, FrameRef, FrameSource, Increment, IncrementFrame, JointTarget,
-    Motion, MoveKind, Program, Span, Target, TargetOffset,
-};
-use crate::rewrite::{
-    ByteEdit, NumberEdit, apply_edits, joint_edits, number_edit_within, pose_edits,
-};
+pub use frame::{GivenPose, SAME_POSE_TOLERANCE, check_given_poses};
+use scope::{in_scope, is_cartesian, work_object};
+
+use crate::error::{ProgramError, Result};
+use crate::model::{FrameRef, Program, Target};
+use crate::rewrite::{ByteEdit, NumberEdit, apply_edits};
 
 /// How a correction is applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -333,6 +333,7 @@ pub fn resolve_joints(
     Ok(s.q)
 }
 
+/// The state of one correction: the inputs and the edits, notes and count so far.
 struct Ctx<'a> {
     program: &'a Program,
     input: CorrectionInput<'a>,
@@ -347,353 +348,9 @@ struct Ctx<'a> {
     changed: usize,
 }
 
-impl Ctx<'_> {
-    fn note(&mut self, at: Location, message: String) {
-        self.notes.push(Note {
-            file: at.file,
-            line: at.line,
-            message,
-        });
-    }
-
-    fn printed(&self, span: &Span) -> String {
-        self.program
-            .files
-            .get(span.file)
-            .and_then(|f| f.bytes.get(span.byte_start..span.byte_end))
-            .map(|b| String::from_utf8_lossy(b).into_owned())
-            .unwrap_or_default()
-    }
-
-    /// Recomputes the joint-angle parts of `config` from the controller joints `q` with which
-    /// the corrected target is reached (see [`crate::config`]), adds the edits and says what
-    /// changed and what was not re-checked.
-    fn reconfigure(&mut self, config: &Configuration, q: &[f64]) -> String {
-        let deg = |i: usize| q.get(i).map_or(f64::NAN, |v| v.to_degrees());
-        match config {
-            Configuration::None => String::new(),
-            Configuration::Kuka { s, t, t_span, .. } => {
-                let new_t = config::kuka_turn(q);
-                let s_note = if s.is_some() {
-                    "; S kept (not re-checked)"
-                } else {
-                    ""
-                };
-                match (t, t_span) {
-                    (Some(old), Some(span)) if *old != new_t => {
-                        let printed = self.printed(span);
-                        let text = config::kuka_bits_text(&printed, new_t);
-                        self.byte_edits.push(ByteEdit {
-                            span: *span,
-                            text: text.clone().into_bytes(),
-                        });
-                        format!(
-                            "T changed from {printed} to {text}: the corrected target is reached \
-                             with A1..A6 = ({:.2}, {:.2}, {:.2}, {:.2}, {:.2}, {:.2}) deg{s_note}",
-                            deg(0),
-                            deg(1),
-                            deg(2),
-                            deg(3),
-                            deg(4),
-                            deg(5)
-                        )
-                    }
-                    (Some(_), Some(_)) => format!("T re-checked, unchanged{s_note}"),
-                    _ => format!("no T printed{s_note}"),
-                }
-            }
-            Configuration::Abb { cf, spans } => {
-                let Some(new) = config::abb_cf(q) else {
-                    return "configuration not re-checked".into();
-                };
-                let mut changed = Vec::new();
-                for (k, name) in ["cf1", "cf4", "cf6"].iter().enumerate() {
-                    if cf[k] != new[k] {
-                        self.byte_edits.push(ByteEdit {
-                            span: spans[k],
-                            text: new[k].to_string().into_bytes(),
-                        });
-                        changed.push(format!("{name} {} -> {}", cf[k], new[k]));
-                    }
-                }
-                if changed.is_empty() {
-                    "cf1, cf4, cf6 re-checked, unchanged; cfx kept (not re-checked)".into()
-                } else {
-                    format!(
-                        "{} (axes 1, 4, 6 at {:.2}, {:.2}, {:.2} deg); cfx kept (not re-checked)",
-                        changed.join(", "),
-                        deg(0),
-                        deg(3),
-                        deg(5)
-                    )
-                }
-            }
-            Configuration::Stated { text, .. } => match dialect_by_name(self.program.dialect) {
-                Ok(d) => d.recheck_configuration(text, q),
-                Err(_) => "configuration not re-checked".into(),
-            },
-            Configuration::Fanuc { text, span } => {
-                let (Some(old), Some(new)) =
-                    (config::fanuc_printed_turns(text), config::fanuc_turns(q))
-                else {
-                    return "configuration not re-checked".into();
-                };
-                if old == new {
-                    return "turn numbers re-checked, unchanged; flip/up/top kept (not re-checked)"
-                        .into();
-                }
-                let Some(new_text) = config::fanuc_config_text(text, new) else {
-                    return "configuration not re-checked".into();
-                };
-                // The span covers the CONFIG string without its quotes.
-                let printed = self.printed(span);
-                let replaced = printed.replacen(text.as_str(), &new_text, 1);
-                self.byte_edits.push(ByteEdit {
-                    span: *span,
-                    text: replaced.into_bytes(),
-                });
-                format!(
-                    "CONFIG turn numbers changed from '{text}' to '{new_text}' (J1, J4, J6 at \
-                     {:.2}, {:.2}, {:.2} deg); flip/up/top kept (not re-checked)",
-                    deg(0),
-                    deg(3),
-                    deg(5)
-                )
-            }
-        }
-    }
-
-    /// `base_from_frame` of a motion's frame; `Ok(Err(reason))` when the frame has no value
-    /// (an error when strict).
-    fn frame_pose(
-        &self,
-        frame: &Option<FrameRef>,
-        at: &Location,
-    ) -> Result<std::result::Result<Isometry3<f64>, String>> {
-        let Some(f) = frame else {
-            return Ok(Ok(Isometry3::identity()));
-        };
-        if self.prefer_given
-            && let Some(p) = self.input.frames.get(&f.name)
-        {
-            return Ok(Ok(*p));
-        }
-        if let Some(i) = f.decl
-            && let Some(d) = self.program.frames.get(i)
-        {
-            return Ok(Ok(d.pose));
-        }
-        if let Some(p) = self.input.frames.get(&f.name) {
-            return Ok(Ok(*p));
-        }
-        let reason = format!(
-            "the target is in frame '{}', which the program does not define; give it with --frame {}=frame.json",
-            f.name, f.name
-        );
-        if self.strict {
-            return Err(ProgramError::Correction {
-                at: at.clone(),
-                reason,
-            });
-        }
-        Ok(Err(reason))
-    }
-
-    /// Moves one Cartesian target; `Ok(Err(reason))` when it cannot be moved exactly.
-    fn cartesian(
-        &mut self,
-        t: &CartesianTarget,
-        motion: &Motion,
-        at: &Location,
-        reached: Option<&[f64]>,
-        base_pose: Option<&Isometry3<f64>>,
-    ) -> Result<std::result::Result<(), String>> {
-        let f = match self.frame_pose(&motion.frame, at)? {
-            Ok(f) => f,
-            Err(reason) => return Ok(Err(reason)),
-        };
-        // M = F^-1 C F: the correction seen in the motion's frame.
-        let m = f.inverse() * self.input.correction * f;
-        if let Some(TargetOffset::InFrame(d)) = motion.offset {
-            // The program adds `d` (frame axes) to the moved target at run time: it lands on
-            // Translation(d) * M * p, the corrected cell wants M * Translation(d) * p =
-            // Translation(R_M d) * M * p.
-            let miss = (m.rotation * d - d).norm();
-            if miss > OFFSET_TOLERANCE_M {
-                return Ok(Err(format!(
-                    "the offset ({:.3}, {:.3}, {:.3}) mm is added in the frame's axes after the \
-                     target and is not turned by the correction: the robot would miss the \
-                     corrected point by {:.3} mm; correct the frame instead (--mode frame) or \
-                     rewrite the offset",
-                    d.x * 1e3,
-                    d.y * 1e3,
-                    d.z * 1e3,
-                    miss * 1e3
-                )));
-            }
-        }
-        // A pose the check used instead of `C * V` (a turn about a free tool axis) is written
-        // as given, in the motion's frame.
-        let new = match base_pose {
-            Some(p) => f.inverse() * p,
-            None => m * t.pose,
-        };
-        let e = pose_edits(self.program, &t.encoding, &t.fields, &new)?;
-        if !e.is_empty() {
-            self.changed += 1;
-            if t.config != Configuration::None {
-                let at = self.program.line_location(t.decl_file, t.decl_line);
-                let name = t.name.as_deref().unwrap_or("target");
-                let controller = match (reached, self.input.robot) {
-                    (Some(q), Some(robot)) => robot.controller_from_model(q).ok(),
-                    _ => None,
-                };
-                let message = match controller {
-                    Some(q) => self.reconfigure(&t.config, &q),
-                    None => "configuration not re-checked".to_string(),
-                };
-                self.note(at, format!("{name}: {message}"));
-            }
-        }
-        self.edits.extend(e);
-        Ok(Ok(()))
-    }
-
-    /// Corrects an increment from where the robot is, the start having been corrected: in
-    /// the tool's axes it is unchanged (`C * S * T(d)`); in the frame's axes `F`, the
-    /// corrected cell needs `T(d') = M T(d) M^-1 = T(R_M d)` with `M = F^-1 C F`, i.e. the
-    /// increment turned by the correction's rotation seen in the frame, not shifted.
-    /// `Ok(Err(reason))` when that cannot be written exactly.
-    fn increment(
-        &mut self,
-        inc: &Increment,
-        motion: &Motion,
-        at: &Location,
-    ) -> Result<std::result::Result<(), String>> {
-        if inc.frame == IncrementFrame::Tool {
-            return Ok(Ok(()));
-        }
-        if inc.rotates {
-            return Ok(Err(
-                "the increment also turns the tool in the frame's axes: how the controller \
-                 composes that turn with the corrected start is not modelled"
-                    .into(),
-            ));
-        }
-        let f = match self.frame_pose(&motion.frame, at)? {
-            Ok(f) => f,
-            Err(reason) => return Ok(Err(reason)),
-        };
-        let m = f.inverse() * self.input.correction * f;
-        let turned = m.rotation * inc.vector();
-        let mut edits = Vec::new();
-        for (k, axis) in ["X", "Y", "Z"].iter().enumerate() {
-            let value = turned[k] / inc.metres_per_unit;
-            // Half a micrometre, in the file's unit.
-            let tolerance = 0.5e-6 / inc.metres_per_unit;
-            match &inc.translation[k] {
-                Some(field) => edits.extend(number_edit_within(field, value, tolerance)),
-                None if value.abs() > tolerance => {
-                    return Ok(Err(format!(
-                        "the increment turned by the correction needs a {axis} component of \
-                         {:.4} mm, which the program does not print (write it, even as 0, to \
-                         have it corrected)",
-                        turned[k] * 1e3
-                    )));
-                }
-                None => {}
-            }
-        }
-        if !edits.is_empty() {
-            self.changed += 1;
-        }
-        self.edits.extend(edits);
-        Ok(Ok(()))
-    }
-
-    /// Re-solves one joint target; `Ok(Err(reason))` when it cannot be.
-    fn joints(
-        &mut self,
-        j: &JointTarget,
-        at: &Location,
-    ) -> Result<std::result::Result<(), String>> {
-        let refuse = |strict: bool, reason: String| {
-            if strict {
-                Err(ProgramError::Correction {
-                    at: at.clone(),
-                    reason,
-                })
-            } else {
-                Ok(Err(reason))
-            }
-        };
-        let Some(robot) = self.input.robot else {
-            return refuse(
-                self.strict,
-                "a joint target needs the robot (--robot) to be corrected".into(),
-            );
-        };
-        let n = robot.n_joints();
-        if j.joints.len() < n {
-            return refuse(
-                self.strict,
-                format!(
-                    "the joint target has {} values, the robot {} joints",
-                    j.joints.len(),
-                    n
-                ),
-            );
-        }
-        // The program holds the controller's values; FK and IK run on the model's.
-        let q_controller = &j.joints[..n];
-        let q = match robot.model_from_controller(q_controller) {
-            Ok(q) => q,
-            Err(e) => return Ok(Err(format!("the joint target cannot be posed: {e}"))),
-        };
-        let flange = match robot.fk_flange(&q) {
-            Ok(f) => f,
-            Err(e) => return Ok(Err(format!("the joint target cannot be posed: {e}"))),
-        };
-        let base = *robot.base();
-        let target = base * self.input.correction * base.inverse() * flange;
-        let new_q = match resolve_joints(robot, &target, &q)
-            .and_then(|q| robot.controller_from_model(&q).map_err(|e| e.to_string()))
-        {
-            Ok(q) => q,
-            Err(e) => {
-                return Ok(Err(format!(
-                    "the corrected joint target cannot be solved (singular or out of the \
-                     model's limits?): {e}; its joints are left as printed"
-                )));
-            }
-        };
-        let bound = joint_change_bound(self.input.correction);
-        for (i, (a, b)) in q_controller.iter().zip(&new_q).enumerate() {
-            if (a - b).abs() > bound {
-                self.note(
-                    at.clone(),
-                    format!(
-                        "joint {} changes by {:.3} deg, more than the correction requires ({:.3} deg)",
-                        i + 1,
-                        (b - a).to_degrees(),
-                        bound.to_degrees()
-                    ),
-                );
-            }
-        }
-        let e = joint_edits(&j.fields[..n.min(j.fields.len())], j.unit, &new_q);
-        if !e.is_empty() {
-            self.changed += 1;
-        }
-        self.edits.extend(e);
-        Ok(Ok(()))
-    }
-}
-
 /// Largest miss (m) an unrotated constant offset may cause before its motion is not
 /// corrected: half the micrometre a corrected length is written with.
 pub const OFFSET_TOLERANCE_M: f64 = 0.5e-6;
-
 /// Apply the correction to every motion of `program` in `mode` ([`Scope::All`]); nothing is
 /// written, the new file contents are returned (all or nothing). A motion the reader flagged
 /// ([`Motion::issues`]) or whose joint target cannot be re-solved is not changed and gets the
@@ -853,136 +510,10 @@ fn frame_label(frame: &Option<FrameRef>) -> String {
         .map_or("base".to_string(), |f| f.name.clone())
 }
 
-fn is_cartesian(m: &Motion) -> bool {
-    matches!(m.target, Target::Cartesian(_)) || matches!(m.via, Some(Target::Cartesian(_)))
-}
-
-fn is_joint_like(m: &Motion) -> bool {
-    matches!(m.target, Target::Joints(_))
-        || (matches!(m.target, Target::Unknown(_))
-            && m.kind == MoveKind::Joint
-            && m.frame.is_none()
-            && m.issues.is_empty())
-}
-
-/// The work object the scope is taken from: `Some(None)` for the robot base frame, `None`
-/// for [`Scope::All`].
-fn work_object(program: &Program, options: &CorrectionOptions) -> Result<Option<Option<String>>> {
-    if options.scope == Scope::All {
-        return Ok(None);
-    }
-    let mut used: Vec<Option<String>> = Vec::new();
-    for m in &program.motions {
-        if is_joint_like(m) || m.frame_source == FrameSource::Parameter {
-            continue;
-        }
-        let f = m.frame.as_ref().map(|f| f.name.clone());
-        if !used.contains(&f) {
-            used.push(f);
-        }
-    }
-    let list = || {
-        used.iter()
-            .map(|f| f.clone().unwrap_or_else(|| "base".into()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    if let Some(want) = &options.work_object {
-        let want = want.trim();
-        if want.eq_ignore_ascii_case("base") && used.contains(&None) {
-            return Ok(Some(None));
-        }
-        return match used.iter().flatten().find(|f| f.eq_ignore_ascii_case(want)) {
-            Some(f) => Ok(Some(Some(f.clone()))),
-            None => Err(ProgramError::InvalidInput {
-                field: "work object".into(),
-                reason: format!(
-                    "no Cartesian motion of the program is in frame '{want}' (the motions use: {})",
-                    if used.is_empty() {
-                        "none".to_string()
-                    } else {
-                        list()
-                    }
-                ),
-            }),
-        };
-    }
-    let named: Vec<&String> = used.iter().flatten().collect();
-    match named.len() {
-        0 => Ok(Some(None)),
-        1 => Ok(Some(Some(named[0].clone()))),
-        _ => Err(ProgramError::InvalidInput {
-            field: "work object".into(),
-            reason: format!(
-                "the program's motions use several frames ({}); name the registered work \
-                 object (--work-object NAME) or move every motion (--scope all)",
-                list()
-            ),
-        }),
-    }
-}
-
-/// Which motions are in scope, and why each other one is not.
-fn in_scope(
-    program: &Program,
-    wo: &Option<Option<String>>,
-) -> Vec<std::result::Result<(), String>> {
-    let Some(wo) = wo else {
-        return vec![Ok(()); program.motions.len()];
-    };
-    let matches = |m: &Motion| match (&m.frame, wo) {
-        (None, None) => true,
-        (Some(f), Some(w)) => f.name.eq_ignore_ascii_case(w),
-        _ => false,
-    };
-    let inside: Vec<usize> = program
-        .motions
-        .iter()
-        .enumerate()
-        .filter(|(_, m)| is_cartesian(m) && matches(m))
-        .map(|(i, _)| i)
-        .collect();
-    // Where a motion comes in the program's run: its rank in execution order when the reader
-    // followed the calls for every motion, else its place in the file.
-    let by_run = program.motions.iter().all(|m| m.execution.is_some());
-    let place = |i: usize| -> usize {
-        if by_run {
-            program.motions[i].execution.unwrap_or(i)
-        } else {
-            i
-        }
-    };
-    let inside: Vec<usize> = inside.into_iter().map(place).collect();
-    let (first, last) = (inside.iter().min().copied(), inside.iter().max().copied());
-    let wo_name = wo.clone().unwrap_or_else(|| "base".into());
-    program
-        .motions
-        .iter()
-        .enumerate()
-        .map(|(i, m)| {
-            if m.frame_source == FrameSource::Parameter {
-                // Whichever frame each call passes: possibly the work object.
-                Ok(())
-            } else if is_joint_like(m) {
-                match (first, last) {
-                    (Some(a), Some(b)) if a < place(i) && place(i) < b => Ok(()),
-                    _ => Err(format!(
-                        "joint target outside the work object's motions (a home or approach; \
-                         work object {wo_name})"
-                    )),
-                }
-            } else if matches(m) {
-                Ok(())
-            } else {
-                Err(format!(
-                    "other frame ({}; work object {wo_name})",
-                    frame_label(&m.frame)
-                ))
-            }
-        })
-        .collect()
-}
-
+/// The correction of `program` in `mode`, one verdict per motion: the scope, the edits of
+/// the motions in it ([`targets::targets_mode`]) or of their frames ([`frame::frame_mode`]),
+/// the rewritten files and the verdicts. `strict`: a missing input is an error, not a
+/// verdict.
 fn run(
     program: &Program,
     mode: Mode,
@@ -1010,96 +541,8 @@ fn run(
     };
     let mut verdicts: Vec<(Verdict, String)> = Vec::with_capacity(program.motions.len());
     match mode {
-        Mode::Targets => {
-            for (i, m) in program.motions.iter().enumerate() {
-                if let Err(why) = &scope[i] {
-                    verdicts.push((Verdict::LeftAsIs, why.clone()));
-                    continue;
-                }
-                let at = program.motion_location(m);
-                if !m.issues.is_empty() {
-                    verdicts.push((Verdict::NotCorrected, m.issues.join("; ")));
-                    continue;
-                }
-                if let Target::Unknown(text) = &m.target
-                    && is_current_position(text)
-                {
-                    verdicts.push((
-                        Verdict::LeftAsIs,
-                        format!("'{text}' is where the robot already is: nothing to correct"),
-                    ));
-                    continue;
-                }
-                if let Some(inc) = &m.increment {
-                    let outcome = match increment_start(program, i, &verdicts) {
-                        Err(why) => Err(why),
-                        Ok(()) => ctx.increment(inc, m, &at)?,
-                    };
-                    verdicts.push(match outcome {
-                        Ok(()) => (Verdict::Corrected, String::new()),
-                        Err(why) => (Verdict::NotCorrected, why),
-                    });
-                    continue;
-                }
-                if let Target::Unknown(text) = &m.target {
-                    ctx.note(
-                        at.clone(),
-                        format!("target '{text}' is not stated in the program; not corrected"),
-                    );
-                    verdicts.push((
-                        Verdict::NotCorrected,
-                        format!(
-                            "target '{text}' is not stated in the program (held by the \
-                             controller or computed at run time)"
-                        ),
-                    ));
-                    continue;
-                }
-                // All or nothing per motion: a failed via point undoes its end point.
-                let mark = (
-                    ctx.edits.len(),
-                    ctx.byte_edits.len(),
-                    ctx.notes.len(),
-                    ctx.changed,
-                );
-                let mut failed = None;
-                for (k, t) in std::iter::once(&m.target).chain(m.via.iter()).enumerate() {
-                    // The reached joints belong to the motion's end point, not its via point.
-                    let (reached, pose) = if k == 0 {
-                        (
-                            reached.get(i).and_then(|q| q.as_deref()),
-                            poses.get(i).and_then(Option::as_ref),
-                        )
-                    } else {
-                        (None, None)
-                    };
-                    let outcome = match t {
-                        Target::Cartesian(c) => ctx.cartesian(c, m, &at, reached, pose)?,
-                        Target::Joints(j) => ctx.joints(j, &at)?,
-                        Target::Unknown(text) => {
-                            Err(format!("via point '{text}' is not stated in the program"))
-                        }
-                    };
-                    if let Err(why) = outcome {
-                        failed = Some(why);
-                        break;
-                    }
-                }
-                match failed {
-                    None => verdicts.push((Verdict::Corrected, String::new())),
-                    Some(why) => {
-                        ctx.edits.truncate(mark.0);
-                        ctx.byte_edits.truncate(mark.1);
-                        ctx.notes.truncate(mark.2);
-                        ctx.changed = mark.3;
-                        verdicts.push((Verdict::NotCorrected, why));
-                    }
-                }
-            }
-        }
-        Mode::Frame => {
-            frame_mode(&mut ctx, &wo, &scope, &mut verdicts)?;
-        }
+        Mode::Targets => targets::targets_mode(&mut ctx, &scope, reached, poses, &mut verdicts)?,
+        Mode::Frame => frame::frame_mode(&mut ctx, &scope, &mut verdicts)?,
     }
     shared_targets(program, &ctx.edits, &mut verdicts);
     // A named target used by several motions is corrected once and noted once.
@@ -1119,7 +562,19 @@ fn run(
             bytes: b,
         })
         .collect();
-    let motions = program
+    Ok(Corrected {
+        files,
+        notes: ctx.notes,
+        changed: ctx.changed,
+        motions: motion_verdicts(program, verdicts),
+        work_object: wo.map(|w| w.unwrap_or_else(|| "base".into())),
+    })
+}
+
+/// The verdicts of the motions as [`Corrected::motions`] lists them: with the motion's
+/// file, line, name, frame, tool and kind, and its condition (if any) in the reason.
+fn motion_verdicts(program: &Program, verdicts: Vec<(Verdict, String)>) -> Vec<MotionVerdict> {
+    program
         .motions
         .iter()
         .zip(verdicts)
@@ -1144,14 +599,7 @@ fn run(
                 (None, _) => reason,
             },
         })
-        .collect();
-    Ok(Corrected {
-        files,
-        notes: ctx.notes,
-        changed: ctx.changed,
-        motions,
-        work_object: wo.map(|w| w.unwrap_or_else(|| "base".into())),
-    })
+        .collect()
 }
 
 /// An increment lands on the corrected point only when it starts from one: the motion before
@@ -1210,211 +658,4 @@ fn shared_targets(program: &Program, edits: &[NumberEdit], verdicts: &mut [(Verd
             v.0 = Verdict::NotCorrected;
         }
     }
-}
-
-fn frame_mode(
-    ctx: &mut Ctx<'_>,
-    wo: &Option<Option<String>>,
-    scope: &[std::result::Result<(), String>],
-    verdicts: &mut Vec<(Verdict, String)>,
-) -> Result<()> {
-    let program = ctx.program;
-    let input = ctx.input;
-    let mut undeclared: Vec<String> = Vec::new();
-    let mut decls: Vec<usize> = Vec::new();
-    for (i, m) in program.motions.iter().enumerate() {
-        if scope[i].is_err() || !is_cartesian(m) || m.frame_source == FrameSource::Parameter {
-            continue;
-        }
-        match &m.frame {
-            Some(FrameRef { decl: Some(d), .. }) => {
-                if !decls.contains(d) {
-                    decls.push(*d);
-                }
-            }
-            Some(FrameRef { name, decl: None }) => {
-                if !undeclared.contains(name) {
-                    undeclared.push(name.clone());
-                }
-            }
-            None => {
-                let n = "the robot base frame".to_string();
-                if !undeclared.contains(&n) {
-                    undeclared.push(n);
-                }
-            }
-        }
-    }
-    let _ = wo;
-    if !undeclared.is_empty() || decls.is_empty() {
-        let dialect = dialect_by_name(program.dialect)?;
-        let first = undeclared.first().cloned();
-        let f = first
-            .as_ref()
-            .and_then(|n| input.frames.get(n).copied())
-            .unwrap_or_else(Isometry3::identity);
-        let known = first.as_ref().is_some_and(|n| input.frames.contains_key(n));
-        let frame_text = if undeclared.is_empty() {
-            "no Cartesian target uses a frame".to_string()
-        } else {
-            format!("targets use {}", undeclared.join(", "))
-        };
-        let notation = if known
-            || first.as_deref() == Some("the robot base frame")
-            || first.is_none()
-        {
-            dialect.notation(&(input.correction * f))
-        } else {
-            format!(
-                "{} (this is C; the corrected frame is C * {}: give --frame {}=frame.json to print it)",
-                dialect.notation(input.correction),
-                first.clone().unwrap_or_default(),
-                first.unwrap_or_default()
-            )
-        };
-        return Err(ProgramError::NoDeclaredFrame {
-            reason: frame_text,
-            notation,
-        });
-    }
-    for &i in &decls {
-        let d = &program.frames[i];
-        let new = input.correction * d.pose;
-        let e = pose_edits(program, &d.encoding, &d.fields, &new)?;
-        if !e.is_empty() {
-            ctx.changed += 1;
-        }
-        ctx.edits.extend(e);
-    }
-    for (i, m) in program.motions.iter().enumerate() {
-        if let Err(why) = &scope[i] {
-            verdicts.push((Verdict::LeftAsIs, why.clone()));
-            continue;
-        }
-        if let Target::Unknown(text) = &m.target
-            && is_current_position(text)
-        {
-            verdicts.push((
-                Verdict::LeftAsIs,
-                format!("'{text}' is where the robot already is: nothing to correct"),
-            ));
-            continue;
-        }
-        if m.increment.is_some() && m.issues.is_empty() {
-            // The frame moves and the targets stay: whatever the controller does with an
-            // increment in the frame's or the tool's axes (turns included), it does the same
-            // in the corrected frame, if the increment starts from a corrected point.
-            verdicts.push(match increment_start(program, i, verdicts) {
-                Err(why) => (Verdict::NotCorrected, why),
-                Ok(()) => (Verdict::CorrectedThroughFrame, String::new()),
-            });
-            continue;
-        }
-        if !is_cartesian(m) {
-            if matches!(m.target, Target::Joints(_)) {
-                let at = program.motion_location(m);
-                ctx.note(
-                    at,
-                    "joint target: not frame-relative, left unchanged in frame mode".into(),
-                );
-            }
-            verdicts.push((
-                Verdict::NotCorrected,
-                match &m.target {
-                    Target::Unknown(text) => format!(
-                        "target '{text}' is not stated in the program (held by the controller \
-                         or computed at run time)"
-                    ),
-                    _ => "joint target: not frame-relative, left unchanged in frame mode \
-                          (use --mode targets to re-solve it)"
-                        .into(),
-                },
-            ));
-            continue;
-        }
-        // Only issues that a frame correction does not make right remain.
-        if !m.issues.is_empty() {
-            verdicts.push((
-                Verdict::NotCorrected,
-                format!("moves with its frame, but: {}", m.issues.join("; ")),
-            ));
-            continue;
-        }
-        verdicts.push((Verdict::CorrectedThroughFrame, String::new()));
-    }
-    Ok(())
-}
-
-/// Largest difference between a given frame or tool and the program's own declaration that
-/// counts as the same value: the micrometre and 1e-5 deg a corrected pose is written with.
-pub const SAME_POSE_TOLERANCE: (f64, f64) = (1e-6, 1e-5 * std::f64::consts::PI / 180.0);
-
-/// A frame or tool value the caller gives, and where it comes from.
-#[derive(Debug, Clone, Copy)]
-pub struct GivenPose<'a> {
-    /// The name the program uses for it (a frame), or `None` for "the tool the program's
-    /// motions use".
-    pub name: Option<&'a str>,
-    /// `base_from_frame` or `flange_from_tcp`, metres.
-    pub pose: &'a Isometry3<f64>,
-    /// Where it comes from, as the user would look for it (`--frame rdkWObj`, `the cell's
-    /// base_from_object`, `--tool`).
-    pub from: &'a str,
-}
-
-/// The program's own frames and tool are the truth for the program: every `given` frame
-/// that the program also declares, and a given tool where the program's motions use one
-/// declared tool, must equal the program's value (to [`SAME_POSE_TOLERANCE`]).
-///
-/// # Errors
-/// [`ProgramError::Mismatch`] naming both values and where each comes from.
-pub fn check_given_poses(program: &Program, given: &[GivenPose<'_>]) -> Result<()> {
-    let dialect = dialect_by_name(program.dialect)?;
-    for g in given {
-        let (kind, decl) = match g.name {
-            Some(name) => {
-                // The declaration the motions use under that name (an assignment first).
-                let d = program
-                    .motions
-                    .iter()
-                    .filter_map(|m| m.frame.as_ref())
-                    .find(|f| f.name.eq_ignore_ascii_case(name))
-                    .and_then(|f| f.decl)
-                    .or_else(|| {
-                        program
-                            .frames
-                            .iter()
-                            .position(|f| f.name.eq_ignore_ascii_case(name))
-                    })
-                    .and_then(|i| program.frames.get(i));
-                ("frame", d)
-            }
-            None => {
-                let mut used = program
-                    .motions
-                    .iter()
-                    .filter_map(|m| m.tool.as_ref())
-                    .filter_map(|t| t.decl);
-                let first = used.next();
-                let single = first.filter(|f| used.all(|d| d == *f));
-                ("tool", single.and_then(|i| program.tools.get(i)))
-            }
-        };
-        let Some(d) = decl else { continue };
-        let diff = d.pose.inverse() * g.pose;
-        let (dt, dr) = (diff.translation.vector.norm(), diff.rotation.angle());
-        if dt > SAME_POSE_TOLERANCE.0 || dr > SAME_POSE_TOLERANCE.1 {
-            let file = program.files.get(d.file).map_or("", |f| f.name.as_str());
-            return Err(ProgramError::Mismatch(Box::new(PoseMismatch {
-                kind,
-                name: d.name.clone(),
-                program_value: dialect.notation(&d.pose),
-                program_at: format!("{file}:{}", d.line),
-                given_value: dialect.notation(g.pose),
-                given_from: g.from.to_string(),
-                difference: format!("{:.3} mm, {:.4} deg", dt * 1e3, dr.to_degrees()),
-            })));
-        }
-    }
-    Ok(())
 }
