@@ -614,6 +614,8 @@ impl<'a> Parser<'a> {
         })
     }
 
+    /// One statement (`start..end`, possibly over several lines): an assignment, a motion,
+    /// `set_tcp` or `set_reference`; anything else passes.
     fn statement(&mut self, fi: usize, line: usize, start: usize, end: usize) -> Result<()> {
         let file = &self.files[fi];
         check_brackets(file, start, end)?;
@@ -630,21 +632,7 @@ impl<'a> Parser<'a> {
         // Assignment `name = ...`
         let after_name = c;
         if c.eat(b'=') && c.peek() != Some(b'=') {
-            let mut v = c;
-            let value = arg(&mut v)?;
-            let tail_ok = v.at_end();
-            let var = match value {
-                Arg::Pose(f) if f.len() == 6 && tail_ok => Var::Pose(
-                    Box::new(self.cartesian(f, Some(word.clone()), fi, line)),
-                    None,
-                ),
-                Arg::List(f) if !f.is_empty() && tail_ok => {
-                    Var::Joints(Self::joints(f, Some(word.clone()), fi, line))
-                }
-                _ => Var::Computed,
-            };
-            self.vars.insert(word, var);
-            return Ok(());
+            return self.assignment(c, word, fi, line);
         }
         c = after_name;
         let kind = match word.as_str() {
@@ -668,72 +656,100 @@ impl<'a> Parser<'a> {
             return Ok(());
         }
         if is_tcp || is_ref {
-            let decl = match a.first() {
-                Some(Arg::Pose(f)) if f.len() == 6 => Some((
-                    if is_tcp { "tcp" } else { "reference" }.to_string(),
-                    f.clone(),
-                )),
-                Some(Arg::Name(n, at)) => match self.vars.get(n) {
-                    Some(Var::Pose(t, _)) => Some((n.clone(), t.fields.clone())),
-                    Some(_) => None,
-                    None => {
-                        return Err(ProgramError::Undeclared {
-                            at: file.location(*at),
-                            kind: if is_tcp { "tool" } else { "frame" },
-                            name: n.clone(),
-                            hint: String::new(),
-                        });
-                    }
-                },
-                _ => None,
-            };
-            let Some((name, fields)) = decl else {
-                self.not_understood(fi, line);
-                return Ok(());
-            };
-            let (df, dl) = (fields[0].span.file, fields[0].span.line);
-            let d = PoseDecl {
-                name: name.clone(),
-                pose: pose_from_fields(&fields),
-                encoding: UR_ENCODING,
-                fields,
-                file: df,
-                line: dl,
-            };
-            if is_tcp {
-                self.program.tools.push(d);
-                self.tool = Some(FrameRef {
-                    name,
-                    decl: Some(self.program.tools.len() - 1),
-                });
-            } else {
-                self.program.frames.push(d);
-                self.reference = Some(FrameRef {
-                    name,
-                    decl: Some(self.program.frames.len() - 1),
-                });
-            }
-            return Ok(());
+            return self.set_pose(&a, is_tcp, fi, line);
         }
         let Some(kind) = kind else { return Ok(()) };
+        self.motion(kind, &a, &c, text, fi, line)
+    }
+
+    /// `name = value` (the cursor after `=`): a pose or joint list of constants is a
+    /// variable the motions may use; anything else is computed at run time.
+    fn assignment(&mut self, mut v: Cursor, word: String, fi: usize, line: usize) -> Result<()> {
+        let value = arg(&mut v)?;
+        let tail_ok = v.at_end();
+        let var = match value {
+            Arg::Pose(f) if f.len() == 6 && tail_ok => Var::Pose(
+                Box::new(self.cartesian(f, Some(word.clone()), fi, line)),
+                None,
+            ),
+            Arg::List(f) if !f.is_empty() && tail_ok => {
+                Var::Joints(Self::joints(f, Some(word.clone()), fi, line))
+            }
+            _ => Var::Computed,
+        };
+        self.vars.insert(word, var);
+        Ok(())
+    }
+
+    /// `set_tcp(pose)` (`is_tcp`) or `set_reference(pose)` with its arguments `a`: the tool
+    /// or frame of the motions after it, declared where its numbers are printed.
+    fn set_pose(&mut self, a: &[Arg], is_tcp: bool, fi: usize, line: usize) -> Result<()> {
+        let file = &self.files[fi];
+        let decl = match a.first() {
+            Some(Arg::Pose(f)) if f.len() == 6 => Some((
+                if is_tcp { "tcp" } else { "reference" }.to_string(),
+                f.clone(),
+            )),
+            Some(Arg::Name(n, at)) => match self.vars.get(n) {
+                Some(Var::Pose(t, _)) => Some((n.clone(), t.fields.clone())),
+                Some(_) => None,
+                None => {
+                    return Err(ProgramError::Undeclared {
+                        at: file.location(*at),
+                        kind: if is_tcp { "tool" } else { "frame" },
+                        name: n.clone(),
+                        hint: String::new(),
+                    });
+                }
+            },
+            _ => None,
+        };
+        let Some((name, fields)) = decl else {
+            self.not_understood(fi, line);
+            return Ok(());
+        };
+        let (df, dl) = (fields[0].span.file, fields[0].span.line);
+        let d = PoseDecl {
+            name: name.clone(),
+            pose: pose_from_fields(&fields),
+            encoding: UR_ENCODING,
+            fields,
+            file: df,
+            line: dl,
+        };
+        if is_tcp {
+            self.program.tools.push(d);
+            self.tool = Some(FrameRef {
+                name,
+                decl: Some(self.program.tools.len() - 1),
+            });
+        } else {
+            self.program.frames.push(d);
+            self.reference = Some(FrameRef {
+                name,
+                decl: Some(self.program.frames.len() - 1),
+            });
+        }
+        Ok(())
+    }
+
+    /// A motion of `kind` with its arguments `a` (`text`: the statement, the target of a
+    /// motion whose target is not read): its target, via point (circular) and speed, added
+    /// to the program.
+    fn motion(
+        &mut self,
+        kind: MoveKind,
+        a: &[Arg],
+        c: &Cursor,
+        text: &[u8],
+        fi: usize,
+        line: usize,
+    ) -> Result<()> {
         let positional: Vec<&Arg> = a
             .iter()
             .filter(|x| !matches!(x, Arg::Keyword(..)))
             .collect();
-        let speed = a
-            .iter()
-            .filter_map(|x| match x {
-                Arg::Keyword(k, Some(v)) if k == "v" => Some(v.value),
-                _ => None,
-            })
-            .next()
-            .or_else(|| match (kind, positional.len()) {
-                (MoveKind::Circular, n) if n >= 4 => match positional[3] {
-                    Arg::Other(s) => s.parse().ok(),
-                    _ => None,
-                },
-                _ => None,
-            });
+        let speed = move_speed(kind, a, &positional);
         let (via_arg, to_arg) = match kind {
             MoveKind::Circular if positional.len() >= 2 => (Some(positional[0]), positional[1]),
             MoveKind::Circular => {
@@ -748,7 +764,7 @@ impl<'a> Parser<'a> {
                 }
             },
         };
-        let Some((target, frame)) = self.target(to_arg, &c, fi, line)? else {
+        let Some((target, frame)) = self.target(to_arg, c, fi, line)? else {
             let text = match to_arg {
                 Arg::Other(s) => s.clone(),
                 _ => String::from_utf8_lossy(text).to_string(),
@@ -775,7 +791,7 @@ impl<'a> Parser<'a> {
             return Ok(());
         };
         let via = match via_arg {
-            Some(v) => match self.target(v, &c, fi, line)? {
+            Some(v) => match self.target(v, c, fi, line)? {
                 Some((t, _)) => Some(t),
                 None => {
                     self.not_understood(fi, line);
@@ -809,6 +825,24 @@ impl<'a> Parser<'a> {
         });
         Ok(())
     }
+}
+
+/// The speed of a motion, m/s: its `v=` argument, else the fourth positional argument of a
+/// `movec` when it is a plain number.
+fn move_speed(kind: MoveKind, a: &[Arg], positional: &[&Arg]) -> Option<f64> {
+    a.iter()
+        .filter_map(|x| match x {
+            Arg::Keyword(k, Some(v)) if k == "v" => Some(v.value),
+            _ => None,
+        })
+        .next()
+        .or_else(|| match (kind, positional.len()) {
+            (MoveKind::Circular, n) if n >= 4 => match positional[3] {
+                Arg::Other(s) => s.parse().ok(),
+                _ => None,
+            },
+            _ => None,
+        })
 }
 
 impl Dialect for UrScript {
