@@ -286,6 +286,47 @@ pub fn to_rapid(
     finished(out)
 }
 
+/// Appends position `P[n]` (`n` the next number, returned) to the `/POS` section: joint
+/// values `j` (deg) where given, else the pose `p` in the base frame (mm, deg).
+fn fanuc_point(
+    pos: &mut String,
+    n: &mut usize,
+    p: Option<&Isometry3<f64>>,
+    j: Option<&[f64]>,
+) -> usize {
+    *n += 1;
+    let n = *n;
+    let _ = write!(pos, "P[{n}]{{\n   GP1:\n\tUF : 0, UT : 1,");
+    match (j, p) {
+        (Some(j), _) => {
+            pos.push('\n');
+            let parts: Vec<String> = j
+                .iter()
+                .enumerate()
+                .map(|(i, q)| format!("J{}= {:.9} deg", i + 1, q.to_degrees()))
+                .collect();
+            let _ = writeln!(pos, "\t{}", parts.join(",\t"));
+        }
+        (None, Some(p)) => {
+            let v = vector_from_pose(PoseConvention::Rpy, p);
+            let _ = writeln!(pos, "\t\tCONFIG : 'N U T, 0, 0, 0',");
+            let _ = writeln!(
+                pos,
+                "\tX = {:.9}  mm,\tY = {:.9}  mm,\tZ = {:.9}  mm,\n\tW = {:.9} deg,\tP = {:.9} deg,\tR = {:.9} deg",
+                v[0] * 1e3,
+                v[1] * 1e3,
+                v[2] * 1e3,
+                v[3].to_degrees(),
+                v[4].to_degrees(),
+                v[5].to_degrees()
+            );
+        }
+        (None, None) => {}
+    }
+    pos.push_str("};\n");
+    n
+}
+
 /// Fanuc LS (ASCII TP): `J/L/C P[n]` lines in `/MN`, the positions in `/POS` with `UF : 0`
 /// (the robot base frame), `X, Y, Z` (mm) `W, P, R` (deg, `R = Rz(R) Ry(P) Rx(W)`) or
 /// `J1..Jn` (deg). A Fanuc program cannot declare a tool: the positions use `UT : 1`, and the
@@ -302,36 +343,7 @@ pub fn to_fanuc_ls(
     let mut pos = String::new();
     let mut n = 0usize;
     let mut point = |pos: &mut String, p: Option<&Isometry3<f64>>, j: Option<&[f64]>| -> usize {
-        n += 1;
-        let _ = write!(pos, "P[{n}]{{\n   GP1:\n\tUF : 0, UT : 1,");
-        match (j, p) {
-            (Some(j), _) => {
-                pos.push('\n');
-                let parts: Vec<String> = j
-                    .iter()
-                    .enumerate()
-                    .map(|(i, q)| format!("J{}= {:.9} deg", i + 1, q.to_degrees()))
-                    .collect();
-                let _ = writeln!(pos, "\t{}", parts.join(",\t"));
-            }
-            (None, Some(p)) => {
-                let v = vector_from_pose(PoseConvention::Rpy, p);
-                let _ = writeln!(pos, "\t\tCONFIG : 'N U T, 0, 0, 0',");
-                let _ = writeln!(
-                    pos,
-                    "\tX = {:.9}  mm,\tY = {:.9}  mm,\tZ = {:.9}  mm,\n\tW = {:.9} deg,\tP = {:.9} deg,\tR = {:.9} deg",
-                    v[0] * 1e3,
-                    v[1] * 1e3,
-                    v[2] * 1e3,
-                    v[3].to_degrees(),
-                    v[4].to_degrees(),
-                    v[5].to_degrees()
-                );
-            }
-            (None, None) => {}
-        }
-        pos.push_str("};\n");
-        n
+        fanuc_point(pos, &mut n, p, j)
     };
     for m in motions {
         let j = joints_of(m)?;
