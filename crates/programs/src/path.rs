@@ -23,7 +23,7 @@ use robocal_kinematics::pose::xyzrpy_from_pose;
 
 use crate::correct::Note;
 use crate::error::{ProgramError, Result};
-use crate::model::{FrameRef, MoveKind, Program, Target};
+use crate::model::{FrameRef, JointTarget, Motion, MoveKind, Program, Target};
 
 /// Most samples one arc is cut into.
 pub const MAX_ARC_SAMPLES: usize = 100_000;
@@ -216,8 +216,73 @@ pub fn joint_target_problem(robot: &Robot, q_model: &[f64]) -> Option<String> {
     None
 }
 
-/// Every motion with a stated target, in the robot base frame; motions to targets the program
-/// does not state are left out and noted.
+/// A joint target's pose in the robot base frame by FK, with its values in the controller's
+/// and the model's convention (see [`Resolved`]).
+fn joint_target_pose(
+    program: &Program,
+    m: &Motion,
+    r: &Robot,
+    j: &JointTarget,
+) -> Result<Resolved> {
+    // The program states the controller's joint values; the model's may differ in sign, zero
+    // and coupling (`Robot::controller_map`).
+    let n = r.n_joints();
+    if j.joints.len() < n {
+        return Err(ProgramError::Correction {
+            at: program.motion_location(m),
+            reason: format!(
+                "the joint target has {} values, the robot {n} joints",
+                j.joints.len()
+            ),
+        });
+    }
+    let err = |e: robocal_kinematics::KinematicsError| ProgramError::Correction {
+        at: program.motion_location(m),
+        reason: format!("FK of the joint target: {e}"),
+    };
+    // Mapped without the finiteness check: a value out of range is the check's verdict on
+    // this motion, not an error of the whole program.
+    let q = model_from_controller_lenient(r, &j.joints[..n]);
+    // The pose of a value that is not finite is taken at zero; the motion is infeasible
+    // anyway.
+    let q_fk: Vec<f64> = q
+        .iter()
+        .map(|v| if v.is_finite() { *v } else { 0.0 })
+        .collect();
+    let world = r.fk(&q_fk).map_err(err)?;
+    Ok((
+        Some(r.base().inverse() * world),
+        Some(j.joints.clone()),
+        Some(q),
+    ))
+}
+
+/// One target of motion `m` (its end point or via point) in the robot base frame: a
+/// Cartesian target through its frame, a joint target by FK when a robot is given.
+fn target_in_base(
+    program: &Program,
+    frames: &HashMap<String, Isometry3<f64>>,
+    robot: Option<&Robot>,
+    m: &Motion,
+    file: &str,
+    t: &Target,
+) -> Result<Resolved> {
+    match t {
+        Target::Cartesian(c) => Ok((
+            Some(frame_pose(program, frames, &m.frame, file, m.line)? * c.pose),
+            None,
+            None,
+        )),
+        Target::Joints(j) => match robot {
+            Some(r) => joint_target_pose(program, m, r, j),
+            None => Ok((None, Some(j.joints.clone()), None)),
+        },
+        Target::Unknown(_) => Ok((None, None, None)),
+    }
+}
+
+/// Every motion with a stated target, in the robot base frame, in file order; motions to
+/// targets the program does not state are left out and noted.
 ///
 /// # Errors
 /// A target in a frame neither declared nor given; FK failure for a joint target.
@@ -234,53 +299,6 @@ pub fn base_path(
             .get(m.file)
             .map(|f| f.name.clone())
             .unwrap_or_default();
-        let to_base = |t: &Target| -> Result<Resolved> {
-            match t {
-                Target::Cartesian(c) => Ok((
-                    Some(frame_pose(program, frames, &m.frame, &file, m.line)? * c.pose),
-                    None,
-                    None,
-                )),
-                Target::Joints(j) => match robot {
-                    // The program states the controller's joint values; the model's may differ
-                    // in sign, zero and coupling (`Robot::controller_map`).
-                    Some(r) => {
-                        let n = r.n_joints();
-                        if j.joints.len() < n {
-                            return Err(ProgramError::Correction {
-                                at: program.motion_location(m),
-                                reason: format!(
-                                    "the joint target has {} values, the robot {n} joints",
-                                    j.joints.len()
-                                ),
-                            });
-                        }
-                        let err =
-                            |e: robocal_kinematics::KinematicsError| ProgramError::Correction {
-                                at: program.motion_location(m),
-                                reason: format!("FK of the joint target: {e}"),
-                            };
-                        // Mapped without the finiteness check: a value out of range is the
-                        // check's verdict on this motion, not an error of the whole program.
-                        let q = model_from_controller_lenient(r, &j.joints[..n]);
-                        // The pose of a value that is not finite is taken at zero; the motion
-                        // is infeasible anyway.
-                        let q_fk: Vec<f64> = q
-                            .iter()
-                            .map(|v| if v.is_finite() { *v } else { 0.0 })
-                            .collect();
-                        let world = r.fk(&q_fk).map_err(err)?;
-                        Ok((
-                            Some(r.base().inverse() * world),
-                            Some(j.joints.clone()),
-                            Some(q),
-                        ))
-                    }
-                    None => Ok((None, Some(j.joints.clone()), None)),
-                },
-                Target::Unknown(_) => Ok((None, None, None)),
-            }
-        };
         if let Target::Unknown(text) = &m.target {
             notes.push(Note {
                 file: file.clone(),
@@ -289,9 +307,10 @@ pub fn base_path(
             });
             continue;
         }
-        let (pose, joints, model_joints) = to_base(&m.target)?;
+        let (pose, joints, model_joints) =
+            target_in_base(program, frames, robot, m, &file, &m.target)?;
         let via = match &m.via {
-            Some(v) => to_base(v)?.0,
+            Some(v) => target_in_base(program, frames, robot, m, &file, v)?.0,
             None => None,
         };
         out.push(PathMotion {
