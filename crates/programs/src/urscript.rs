@@ -765,30 +765,7 @@ impl<'a> Parser<'a> {
             },
         };
         let Some((target, frame)) = self.target(to_arg, c, fi, line)? else {
-            let text = match to_arg {
-                Arg::Other(s) => s.clone(),
-                _ => String::from_utf8_lossy(text).to_string(),
-            };
-            self.not_understood(fi, line);
-            crate::limits::check_motion_count(self.program.motions.len(), &self.files[fi], line)?;
-            self.program.motions.push(Motion {
-                kind,
-                target: Target::Unknown(text),
-                via: None,
-                frame: None,
-                tool: self.tool.clone(),
-                speed_m_s: None,
-                file: fi,
-                line,
-                form: crate::model::MotionForm::Absolute,
-                frame_source: crate::model::FrameSource::Base,
-                offset: None,
-                issues: Vec::new(),
-                condition: None,
-                execution: None,
-                increment: None,
-            });
-            return Ok(());
+            return self.unread_target(kind, to_arg, text, fi, line);
         };
         let via = match via_arg {
             Some(v) => match self.target(v, c, fi, line)? {
@@ -817,6 +794,42 @@ impl<'a> Parser<'a> {
             line,
             form: crate::model::MotionForm::Absolute,
             frame_source: crate::model::FrameSource::of(&frame),
+            offset: None,
+            issues: Vec::new(),
+            condition: None,
+            execution: None,
+            increment: None,
+        });
+        Ok(())
+    }
+
+    /// A motion whose target argument `to_arg` is not read: listed, with the argument (or
+    /// the statement `text`) as its target.
+    fn unread_target(
+        &mut self,
+        kind: MoveKind,
+        to_arg: &Arg,
+        text: &[u8],
+        fi: usize,
+        line: usize,
+    ) -> Result<()> {
+        let text = match to_arg {
+            Arg::Other(s) => s.clone(),
+            _ => String::from_utf8_lossy(text).to_string(),
+        };
+        self.not_understood(fi, line);
+        crate::limits::check_motion_count(self.program.motions.len(), &self.files[fi], line)?;
+        self.program.motions.push(Motion {
+            kind,
+            target: Target::Unknown(text),
+            via: None,
+            frame: None,
+            tool: self.tool.clone(),
+            speed_m_s: None,
+            file: fi,
+            line,
+            form: crate::model::MotionForm::Absolute,
+            frame_source: crate::model::FrameSource::Base,
             offset: None,
             issues: Vec::new(),
             condition: None,
