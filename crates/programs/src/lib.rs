@@ -33,6 +33,8 @@ pub use model::{
     Motion, MotionForm, MoveKind, NotUnderstood, NumberField, PoseDecl, PoseEncoding, Program,
     SourceFile, Span, Target, TargetOffset,
 };
-pub use path::{Arc, PathMotion, base_path, joint_target_problem, to_csv};
+pub use path::{
+    Arc, NOT_REACHED, PathMotion, base_path, in_execution_order, joint_target_problem, to_csv,
+};
 pub use rewrite::{ByteEdit, NumberEdit, apply_edits};
 pub use show::ProgramJson;

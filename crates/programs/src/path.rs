@@ -6,7 +6,9 @@
 //! caller's `frames`), the joint values of a joint target (and its pose by FK when a robot is
 //! given), the via point of a circular motion, and the source line. A feasibility check samples
 //! linear motions on the line, joint motions in joint space, circular motions on the arc
-//! ([`Arc`]).
+//! ([`Arc`]). [`base_path`] keeps file order; [`in_execution_order`] puts the motions in the
+//! order the program runs them where the reader follows procedure calls (what the program
+//! check follows), leaving out the motions the entry routine never reaches.
 //!
 //! [`to_csv`] writes the path CSV that `check`/`regenerate` read: a `#` header line stating the
 //! frame (robot base) and units, then `x_mm,y_mm,z_mm,u_deg,v_deg,w_deg,move,tag,speed_mm_s`
@@ -326,6 +328,33 @@ pub fn base_path(
         });
     }
     Ok((out, notes))
+}
+
+/// What a check says of a motion [`in_execution_order`] leaves out.
+pub const NOT_REACHED: &str = "not reached from the program's entry routine (RAPID main) \
+     through the procedure calls the reader follows: not part of the checked path (a routine \
+     run another way, by an interrupt, another task or a late-bound call, is not checked)";
+
+/// The motions of a path (as [`base_path`] gives them) in the order the program runs them,
+/// where the reader follows procedure calls ([`Motion::execution`], RAPID from `main`):
+/// every motion the entry routine reaches, at its rank, once (a routine called more than
+/// once is followed at its first call). A motion the entry routine never reaches is not
+/// part of the run as read: it is left out of the path and returned apart (second), so that
+/// it is not checked as if it ran between two others. Where no motion has a rank (the
+/// dialect runs its file top to bottom, or no entry routine was found), the path stays in
+/// file order and nothing is left out.
+pub fn in_execution_order(
+    program: &Program,
+    motions: Vec<PathMotion>,
+) -> (Vec<PathMotion>, Vec<PathMotion>) {
+    let rank = |m: &PathMotion| program.motions.get(m.motion).and_then(|x| x.execution);
+    if !program.motions.iter().any(|m| m.execution.is_some()) {
+        return (motions, Vec::new());
+    }
+    let (mut reached, not_reached): (Vec<PathMotion>, Vec<PathMotion>) =
+        motions.into_iter().partition(|m| rank(m).is_some());
+    reached.sort_by_key(|m| rank(m));
+    (reached, not_reached)
 }
 
 /// Appends one row; `Err` when a number is not finite in the CSV's units (mm, deg, mm/s),

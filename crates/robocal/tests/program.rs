@@ -447,3 +447,176 @@ fn a_regenerated_calibration_writes_the_poses_it_reached_and_the_written_program
     );
     assert!(err.to_string().contains("job.script:4"), "{err}");
 }
+
+/// A RAPID robtarget declaration of `pose` (robot base frame, mm, quaternion `w x y z`).
+fn rapid_target(name: &str, pose: &Isometry3<f64>) -> String {
+    let t = pose.translation.vector * 1000.0;
+    let q = pose.rotation.into_inner();
+    format!(
+        "  CONST robtarget {name} := [[{:.6},{:.6},{:.6}],[{:.9},{:.9},{:.9},{:.9}],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];\n",
+        t.x, t.y, t.z, q.w, q.i, q.j, q.k
+    )
+}
+
+/// A RAPID module whose `main` calls its procedures in another order than the file has
+/// them, calls one twice, and never calls another: in execution order the motions are
+/// line 13 (pA), 14 (pC), 10 (pB); line 7 (pD) is never run.
+fn rapid_calls(poses: &[Isometry3<f64>; 4]) -> String {
+    let mut text = String::from("MODULE Order\n");
+    for (name, pose) in ["pA", "pB", "pC", "pD"].iter().zip(poses) {
+        text.push_str(&rapid_target(name, pose));
+    }
+    text.push_str(
+        "  PROC unused()\n    MoveL pD, v100, fine, tool0;\n  ENDPROC\n\
+         \x20 PROC second()\n    MoveL pB, v100, fine, tool0;\n  ENDPROC\n\
+         \x20 PROC first()\n    MoveJ pA, v100, fine, tool0;\n    MoveL pC, v100, fine, tool0;\n  ENDPROC\n\
+         \x20 PROC main()\n    first;\n    second;\n    first;\n  ENDPROC\nENDMODULE\n",
+    );
+    text
+}
+
+#[test]
+fn a_rapid_programs_path_follows_the_calls_of_main_and_its_listing_stays_in_file_order() {
+    let (robot, home, poses) = setup();
+    let text = rapid_calls(&poses);
+    let program = parse_program(
+        "rapid",
+        vec![SourceFile::new("order.mod", text.as_bytes().to_vec())],
+    )
+    .unwrap();
+    assert_eq!(
+        text.lines().nth(12).unwrap().trim(),
+        "MoveJ pA, v100, fine, tool0;"
+    );
+    // The program model lists its motions in file order.
+    let file_order: Vec<usize> = program.motions.iter().map(|m| m.line).collect();
+    assert_eq!(file_order, [7, 10, 13, 14]);
+    let frames = HashMap::new();
+    let (listed, _) = base_path(&program, &frames, Some(&robot)).unwrap();
+    let listed: Vec<usize> = listed.iter().map(|m| m.line).collect();
+    assert_eq!(listed, [7, 10, 13, 14]);
+    // The path follows the calls: first (pA, pC), then second (pB); the second call of
+    // `first` is followed once, at its first call; `unused` is not in the path.
+    let path = ProgramPath::new(&program, &frames, Some(&robot)).unwrap();
+    assert!(path.execution_order);
+    let lines: Vec<usize> = path.motions.iter().map(|m| m.line).collect();
+    assert_eq!(lines, [13, 14, 10]);
+    assert_eq!(
+        path.waypoint_labels(),
+        [
+            "order.mod:13 (pA)",
+            "order.mod:14 (pC)",
+            "order.mod:10 (pB)"
+        ]
+    );
+    assert_eq!(path.path.waypoints[0].move_type, MoveType::Joint);
+    assert_eq!(path.path.waypoints[2].move_type, MoveType::Linear);
+    for (w, want) in path
+        .path
+        .waypoints
+        .iter()
+        .zip([poses[0], poses[2], poses[1]])
+    {
+        let d = (w.pose.translation.vector - want.translation.vector).norm();
+        assert!(d < 1e-8, "{d}");
+    }
+    // The motion never called is stated, not checked.
+    let not_reached: Vec<usize> = path.not_reached.iter().map(|m| m.line).collect();
+    assert_eq!(not_reached, [7]);
+    assert!(
+        path.notes
+            .iter()
+            .any(|n| n.line == 7 && n.message.contains("not reached from the program's entry")),
+        "{:?}",
+        path.notes
+    );
+    let order = path.order_json();
+    assert_eq!(order["order"], "execution");
+    assert_eq!(order["not_reached"][0]["line"], 7);
+    assert!(
+        order["followed"]
+            .as_str()
+            .unwrap()
+            .contains("checked at its first call only")
+    );
+
+    // Calibrated: the checks (first and of the written program) report per line in the
+    // order they followed; the correction's listing stays in file order, and the motion
+    // never called says it was not checked.
+    let base_from_virtual = poses[0];
+    let shift = Isometry3::from_parts(
+        Translation3::new(0.002, 0.0, 0.0),
+        UnitQuaternion::identity(),
+    );
+    let mut pairs = PointPairs::default();
+    for (i, p) in [
+        [0.0, 0.0, 0.0],
+        [0.1, 0.0, 0.0],
+        [0.0, 0.1, 0.0],
+        [0.0, 0.0, 0.1],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let o = Point3::new(p[0], p[1], p[2]);
+        pairs.base.push(shift * base_from_virtual * o);
+        pairs.object.push(o);
+        pairs.lines.push(i + 2);
+    }
+    let mut cell = Cell::new(robot, base_from_virtual);
+    cell.start_joints = Some(home);
+    let options = CalibrateOptions::default();
+    let rule = options.params.default_rule();
+    let correction = robocal::programs::CorrectionOptions::default();
+    let input = ProgramInput {
+        program: &program,
+        frames: &frames,
+        mode: Mode::Targets,
+        correction: &correction,
+        tool_from: None,
+    };
+    let result = calibrate_program(
+        &cell,
+        &pairs,
+        input,
+        &options,
+        &rule,
+        &robocal_progress::NoProgress,
+    )
+    .unwrap();
+    let checked: Vec<usize> = result.lines.iter().map(|l| l.motion.line).collect();
+    assert_eq!(checked, [13, 14, 10]);
+    let written: Vec<usize> = result
+        .written
+        .check
+        .lines
+        .iter()
+        .map(|l| l.motion.line)
+        .collect();
+    assert_eq!(written, [13, 14, 10]);
+    assert_eq!(
+        result.written.check.report.extra["program_order"]["order"],
+        "execution"
+    );
+    let report = &result.calibration.report;
+    assert_eq!(report.extra["program_order"]["not_reached"][0]["line"], 7);
+    let verdicts = result.verdicts_json();
+    let listed: Vec<u64> = verdicts["motions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["line"].as_u64().unwrap())
+        .collect();
+    assert_eq!(listed, [7, 10, 13, 14]);
+    let unused = &result.corrected.motions[0];
+    assert_eq!(unused.line, 7);
+    assert!(
+        unused.reason.contains("not reached from main: not checked"),
+        "{}",
+        unused.reason
+    );
+    assert!(result.corrected.notes.iter().any(|n| n.line == 7));
+    for m in &result.corrected.motions[1..] {
+        assert!(!m.reason.contains("not reached"), "{}", m.reason);
+    }
+}
