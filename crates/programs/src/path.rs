@@ -457,6 +457,61 @@ pub fn to_csv(motions: &[PathMotion], source: &str, arc_step_m: f64) -> Result<S
 mod tests {
     use super::*;
 
+    /// `main` calls `b` before `a`, `a` twice; `never` is not called.
+    const CALLS: &str = "\
+MODULE M
+  CONST robtarget pa := [[10,0,0],[0,0,1,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];
+  CONST robtarget pb := [[20,0,0],[0,0,1,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];
+  PROC never()
+    MoveL pb, v100, fine, tool0;
+  ENDPROC
+  PROC a()
+    MoveL pa, v100, fine, tool0;
+  ENDPROC
+  PROC b()
+    MoveJ pb, v100, fine, tool0;
+  ENDPROC
+  PROC main()
+    b;
+    a;
+    a;
+  ENDPROC
+ENDMODULE
+";
+
+    fn lines(motions: &[PathMotion]) -> Vec<usize> {
+        motions.iter().map(|m| m.line).collect()
+    }
+
+    #[test]
+    fn the_path_in_execution_order_follows_the_calls_and_leaves_out_what_main_never_reaches() {
+        let p = crate::parse_program(
+            "rapid",
+            vec![crate::SourceFile::new("m.mod", CALLS.as_bytes().to_vec())],
+        )
+        .unwrap();
+        let (motions, _) = base_path(&p, &HashMap::new(), None).unwrap();
+        assert_eq!(lines(&motions), [5, 8, 11]);
+        let (run, left_out) = in_execution_order(&p, motions);
+        assert_eq!(lines(&run), [11, 8]);
+        assert_eq!(lines(&left_out), [5]);
+        assert_eq!(run[0].kind, MoveKind::Joint);
+        // A dialect that runs its file top to bottom keeps file order, nothing left out.
+        let ur = crate::parse_program(
+            "urscript",
+            vec![crate::SourceFile::new(
+                "j.script",
+                b"def j():\n  movel(p[0.1,0,0.3,0,3.14,0])\n  movej(p[0.2,0,0.3,0,3.14,0])\nend\n"
+                    .to_vec(),
+            )],
+        )
+        .unwrap();
+        let (motions, _) = base_path(&ur, &HashMap::new(), None).unwrap();
+        let (run, left_out) = in_execution_order(&ur, motions);
+        assert_eq!(lines(&run), [2, 3]);
+        assert!(left_out.is_empty());
+    }
+
     #[test]
     fn arc_passes_through_its_three_points_on_a_circle() {
         let p = |x: f64, y: f64, z: f64| Isometry3::translation(x, y, z);
