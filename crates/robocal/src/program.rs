@@ -17,6 +17,8 @@
 //! verdict is worse than the first check's is a disagreement: [`WrittenCheck::agrees`] is
 //! false and the caller must not hand the program to the robot.
 
+mod order;
+
 use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
@@ -24,10 +26,9 @@ use robocal_io::{PointPairs, Report};
 use robocal_kinematics::Robot;
 use robocal_pathregen::{Params, Path, Reason, Regeneration, Tag, Waypoint};
 use robocal_programs::{
-    Arc, Corrected, CorrectionInput, CorrectionOptions, GivenPose, Mode, MoveKind, NOT_REACHED,
-    Note, PathMotion, Program, SourceFile, Target, base_path, check_given_poses,
-    correct_motions_to_poses, in_execution_order, motions_in_scope, parse_program,
-    registered_work_object,
+    Arc, Corrected, CorrectionInput, CorrectionOptions, GivenPose, Mode, MoveKind, Note,
+    PathMotion, Program, SourceFile, base_path, check_given_poses, correct_motions_to_poses,
+    motions_in_scope, parse_program, registered_work_object,
 };
 
 use crate::{
@@ -74,40 +75,6 @@ impl MotionRef {
     }
 }
 
-/// The pendant's line number of a Fanuc LS line (`   5:  L P[3] ...`), `None` for any other
-/// dialect or line.
-fn pendant_line(program: &Program, file: usize, line: usize) -> Option<usize> {
-    if program.dialect != "fanuc-ls" {
-        return None;
-    }
-    let text = program.files.get(file)?.line_bytes(line);
-    let text = std::str::from_utf8(text).ok()?.trim_start();
-    let (number, _) = text.split_once(':')?;
-    number.trim().parse().ok()
-}
-
-fn target_name(t: &Target) -> Option<String> {
-    match t {
-        Target::Cartesian(c) => c.name.clone(),
-        Target::Joints(j) => j.name.clone(),
-        Target::Unknown(text) => Some(text.clone()),
-    }
-}
-
-/// The [`MotionRef`] of a resolved motion of `program`.
-fn motion_ref(program: &Program, m: &PathMotion) -> MotionRef {
-    let source = &program.motions[m.motion];
-    MotionRef {
-        motion: m.motion,
-        file: m.file.clone(),
-        line: m.line,
-        pendant_line: pendant_line(program, source.file, source.line),
-        target: target_name(&source.target),
-        kind: m.kind.as_str(),
-        joint_target: matches!(source.target, Target::Joints(_)),
-    }
-}
-
 /// A program's motions as a path in the robot base frame, each waypoint with its motion.
 #[derive(Debug, Clone)]
 pub struct ProgramPath {
@@ -115,19 +82,15 @@ pub struct ProgramPath {
     pub path: Path,
     /// For every waypoint of [`ProgramPath::path`], its index into [`ProgramPath::motions`].
     pub waypoint_motion: Vec<usize>,
-    /// The motions with a stated target, in the order the path follows them: execution order
-    /// where the program has one ([`ProgramPath::execution_order`]), else file order.
+    /// The motions with a stated target, in the order the path follows them.
     pub motions: Vec<MotionRef>,
     /// The same motions resolved into the robot base frame.
     pub path_motions: Vec<PathMotion>,
-    /// Remarks (motions to targets the program does not state, and motions the entry routine
-    /// never reaches: left out).
+    /// Remarks (motions to targets the program does not state, or never reached: left out).
     pub notes: Vec<Note>,
-    /// The path follows the program's execution order (RAPID: the procedure calls from
-    /// `main`, each motion once, at the first call that reaches it) rather than file order.
+    /// The path follows execution order (RAPID: the calls from `main`), not file order.
     pub execution_order: bool,
-    /// The motions with a stated target that the entry routine never reaches: not in the
-    /// path, so not checked (see [`robocal_programs::in_execution_order`]).
+    /// The motions the entry routine never reaches: not in the path, so not checked.
     pub not_reached: Vec<MotionRef>,
 }
 
@@ -140,54 +103,6 @@ fn invalid(at: &PathMotion, reason: &str) -> Error {
         },
         reason: reason.into(),
     })
-}
-
-/// The follower's waypoints of `motions` (see the module docs), and for every waypoint the
-/// index of its motion in `motions`.
-fn path_waypoints(motions: &[PathMotion]) -> Result<(Vec<Waypoint>, Vec<usize>)> {
-    let mut waypoints = Vec::new();
-    let mut waypoint_motion = Vec::new();
-    let mut prev: Option<Isometry3<f64>> = None;
-    for (i, m) in motions.iter().enumerate() {
-        let Some(pose) = m.pose else {
-            return Err(invalid(m, "a joint target needs the robot for its pose"));
-        };
-        let with_speed = |w: Waypoint| Waypoint {
-            speed_m_s: m.speed_m_s,
-            ..w
-        };
-        match m.kind {
-            MoveKind::Joint => waypoints.push(with_speed(Waypoint::joint(pose))),
-            MoveKind::Linear => waypoints.push(with_speed(Waypoint::linear(pose))),
-            MoveKind::Circular => {
-                let (Some(start), Some(via)) = (prev, m.via) else {
-                    return Err(invalid(
-                        m,
-                        "a circular motion needs a start point and a stated via point",
-                    ));
-                };
-                let arc = Arc::through(&start, &via, &pose).ok_or_else(|| {
-                    invalid(
-                        m,
-                        "the start, via and end points of the circular motion are collinear",
-                    )
-                })?;
-                let n = arc
-                    .pieces(ARC_STEP_M)
-                    .map_err(|reason| invalid(m, &reason))?;
-                for k in 1..n {
-                    waypoints.push(with_speed(
-                        Waypoint::linear(arc.at(k as f64 / n as f64)).with_tag(Tag::Via),
-                    ));
-                    waypoint_motion.push(i);
-                }
-                waypoints.push(with_speed(Waypoint::linear(pose)));
-            }
-        }
-        waypoint_motion.push(i);
-        prev = Some(pose);
-    }
-    Ok((waypoints, waypoint_motion))
 }
 
 impl ProgramPath {
@@ -205,34 +120,58 @@ impl ProgramPath {
         robot: Option<&Robot>,
     ) -> Result<ProgramPath> {
         let (path_motions, mut notes) = base_path(program, frames, robot)?;
-        let execution_order = program.motions.iter().any(|m| m.execution.is_some());
-        let (path_motions, left_out) = in_execution_order(program, path_motions);
-        notes.extend(left_out.iter().map(|m| Note {
-            file: m.file.clone(),
-            line: m.line,
-            message: NOT_REACHED.to_string(),
-        }));
-        let not_reached: Vec<MotionRef> = left_out.iter().map(|m| motion_ref(program, m)).collect();
-        let motions = path_motions
-            .iter()
-            .map(|m| motion_ref(program, m))
-            .collect();
-        let (waypoints, waypoint_motion) = path_waypoints(&path_motions)?;
+        let followed = order::followed(program, path_motions, &mut notes);
+        let path_motions = followed.motions;
+        let mut waypoints = Vec::new();
+        let mut waypoint_motion = Vec::new();
+        let mut motions = Vec::with_capacity(path_motions.len());
+        let mut prev: Option<Isometry3<f64>> = None;
+        for (i, m) in path_motions.iter().enumerate() {
+            let Some(pose) = m.pose else {
+                return Err(invalid(m, "a joint target needs the robot for its pose"));
+            };
+            motions.push(order::motion_ref(program, m));
+            let with_speed = |w: Waypoint| Waypoint {
+                speed_m_s: m.speed_m_s,
+                ..w
+            };
+            match m.kind {
+                MoveKind::Joint => waypoints.push(with_speed(Waypoint::joint(pose))),
+                MoveKind::Linear => waypoints.push(with_speed(Waypoint::linear(pose))),
+                MoveKind::Circular => {
+                    let (Some(start), Some(via)) = (prev, m.via) else {
+                        return Err(invalid(
+                            m,
+                            "a circular motion needs a start point and a stated via point",
+                        ));
+                    };
+                    let arc = Arc::through(&start, &via, &pose).ok_or_else(|| {
+                        invalid(
+                            m,
+                            "the start, via and end points of the circular motion are collinear",
+                        )
+                    })?;
+                    let n = arc
+                        .pieces(ARC_STEP_M)
+                        .map_err(|reason| invalid(m, &reason))?;
+                    for k in 1..n {
+                        waypoints.push(with_speed(
+                            Waypoint::linear(arc.at(k as f64 / n as f64)).with_tag(Tag::Via),
+                        ));
+                        waypoint_motion.push(i);
+                    }
+                    waypoints.push(with_speed(Waypoint::linear(pose)));
+                }
+            }
+            waypoint_motion.push(i);
+            prev = Some(pose);
+        }
         if waypoints.is_empty() {
             let file = program.files.first().map_or("", |f| f.name.as_str());
-            let reason = if not_reached.is_empty() {
-                "the program has no motion to a stated target".to_string()
-            } else {
-                format!(
-                    "no motion to a stated target is reached from the program's entry routine \
-                     (main); {} motion(s) are in routines it never calls",
-                    not_reached.len()
-                )
-            };
             return Err(Error::Cell {
                 source_name: file.to_string(),
                 field: "program".into(),
-                reason,
+                reason: order::no_motion_reason(&followed.not_reached),
             });
         }
         Ok(ProgramPath {
@@ -241,30 +180,8 @@ impl ProgramPath {
             motions,
             path_motions,
             notes,
-            execution_order,
-            not_reached,
-        })
-    }
-
-    /// How the path is ordered, as `report.json` `program_order` states it: `order`
-    /// (`execution` or `file`), `followed` (what that means for a routine called more than
-    /// once) and `not_reached` (the motions left out, not checked: file, line, target).
-    pub fn order_json(&self) -> serde_json::Value {
-        let (order, followed) = if self.execution_order {
-            (
-                "execution",
-                "the procedure calls from the entry routine (main), each motion once, where \
-                 the first call reaches it: a routine called more than once is checked at its \
-                 first call only",
-            )
-        } else {
-            ("file", "the motions in file order")
-        };
-        serde_json::json!({
-            "order": order,
-            "followed": followed,
-            "not_reached": self.not_reached,
-            "not_reached_reason": NOT_REACHED,
+            execution_order: followed.execution_order,
+            not_reached: followed.not_reached,
         })
     }
 
@@ -530,23 +447,13 @@ pub fn check_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         progress,
     )?;
     let mut report = report_of_check(&check, setup.robot, setup.start);
-    state_order(&mut report, path);
+    order::state_order(&mut report, path);
     let lines = line_verdicts(&report, &check.search.chosen, path);
     Ok(ProgramCheck {
         check,
         report,
         lines,
     })
-}
-
-/// Where the path follows execution order, `report.json` says so (`program_order`, see
-/// [`ProgramPath::order_json`]); a file-order path adds nothing.
-fn state_order(report: &mut Report, path: &ProgramPath) {
-    if path.execution_order {
-        report
-            .extra
-            .insert("program_order".into(), path.order_json());
-    }
 }
 
 /// The three verdict classes, best first: what exit codes 0, 3 and 1 say.
@@ -926,7 +833,7 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         frames: &frames,
         robot: Some(&cell.robot),
     };
-    let mut corrected = match correct_motions_to_poses(
+    let corrected = match correct_motions_to_poses(
         program,
         input.mode,
         correction_input,
@@ -934,7 +841,7 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         &reached,
         &poses,
     ) {
-        Ok(c) => c,
+        Ok(c) => order::stated(c, &mut cal.report, &cad_path),
         Err(e) if !regenerated_targets.is_empty() => {
             return Err(Error::RegeneratedNotWritable {
                 targets: regenerated_targets.join(", "),
@@ -948,7 +855,6 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         }
         Err(e) => return Err(e.into()),
     };
-    mark_not_reached(&mut corrected, &cad_path);
     let lines = line_verdicts(&cal.report, &cal.search.chosen, &cad_path);
     let moved = moved(&cad_path, &cal.waypoint_correction_m, &ends);
     let start = options
@@ -967,7 +873,6 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         progress,
     )?;
     let report = &mut cal.report;
-    state_order(report, &cad_path);
     report.extra.insert(
         "program_lines".into(),
         serde_json::to_value(&lines).unwrap_or_default(),
@@ -1010,27 +915,6 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         moved,
         motion_bounds,
     })
-}
-
-/// The motions the program's entry routine never reaches are not in the checked path: their
-/// correction verdict says so (and the correction's notes, which the front ends print), so a
-/// corrected target that no check has seen is never taken for a checked one.
-fn mark_not_reached(corrected: &mut Corrected, path: &ProgramPath) {
-    for r in &path.not_reached {
-        if let Some(v) = corrected.motions.iter_mut().find(|v| v.motion == r.motion) {
-            let what = "not reached from main: not checked";
-            v.reason = if v.reason.is_empty() {
-                what.to_string()
-            } else {
-                format!("{}; {what}", v.reason)
-            };
-        }
-        corrected.notes.push(Note {
-            file: r.file.clone(),
-            line: r.line,
-            message: NOT_REACHED.to_string(),
-        });
-    }
 }
 
 /// How far each motion's end point moved, split into Cartesian and joint targets.
