@@ -6,7 +6,9 @@
 //! caller's `frames`), the joint values of a joint target (and its pose by FK when a robot is
 //! given), the via point of a circular motion, and the source line. A feasibility check samples
 //! linear motions on the line, joint motions in joint space, circular motions on the arc
-//! ([`Arc`]).
+//! ([`Arc`]). [`base_path`] keeps file order; [`in_execution_order`] puts the motions in the
+//! order the program runs them where the reader follows procedure calls (what the program
+//! check follows), leaving out the motions the entry routine never reaches.
 //!
 //! [`to_csv`] writes the path CSV that `check`/`regenerate` read: a `#` header line stating the
 //! frame (robot base) and units, then `x_mm,y_mm,z_mm,u_deg,v_deg,w_deg,move,tag,speed_mm_s`
@@ -23,7 +25,7 @@ use robocal_kinematics::pose::xyzrpy_from_pose;
 
 use crate::correct::Note;
 use crate::error::{ProgramError, Result};
-use crate::model::{FrameRef, MoveKind, Program, Target};
+use crate::model::{FrameRef, JointTarget, Motion, MoveKind, Program, Target};
 
 /// Most samples one arc is cut into.
 pub const MAX_ARC_SAMPLES: usize = 100_000;
@@ -216,8 +218,73 @@ pub fn joint_target_problem(robot: &Robot, q_model: &[f64]) -> Option<String> {
     None
 }
 
-/// Every motion with a stated target, in the robot base frame; motions to targets the program
-/// does not state are left out and noted.
+/// A joint target's pose in the robot base frame by FK, with its values in the controller's
+/// and the model's convention (see [`Resolved`]).
+fn joint_target_pose(
+    program: &Program,
+    m: &Motion,
+    r: &Robot,
+    j: &JointTarget,
+) -> Result<Resolved> {
+    // The program states the controller's joint values; the model's may differ in sign, zero
+    // and coupling (`Robot::controller_map`).
+    let n = r.n_joints();
+    if j.joints.len() < n {
+        return Err(ProgramError::Correction {
+            at: program.motion_location(m),
+            reason: format!(
+                "the joint target has {} values, the robot {n} joints",
+                j.joints.len()
+            ),
+        });
+    }
+    let err = |e: robocal_kinematics::KinematicsError| ProgramError::Correction {
+        at: program.motion_location(m),
+        reason: format!("FK of the joint target: {e}"),
+    };
+    // Mapped without the finiteness check: a value out of range is the check's verdict on
+    // this motion, not an error of the whole program.
+    let q = model_from_controller_lenient(r, &j.joints[..n]);
+    // The pose of a value that is not finite is taken at zero; the motion is infeasible
+    // anyway.
+    let q_fk: Vec<f64> = q
+        .iter()
+        .map(|v| if v.is_finite() { *v } else { 0.0 })
+        .collect();
+    let world = r.fk(&q_fk).map_err(err)?;
+    Ok((
+        Some(r.base().inverse() * world),
+        Some(j.joints.clone()),
+        Some(q),
+    ))
+}
+
+/// One target of motion `m` (its end point or via point) in the robot base frame: a
+/// Cartesian target through its frame, a joint target by FK when a robot is given.
+fn target_in_base(
+    program: &Program,
+    frames: &HashMap<String, Isometry3<f64>>,
+    robot: Option<&Robot>,
+    m: &Motion,
+    file: &str,
+    t: &Target,
+) -> Result<Resolved> {
+    match t {
+        Target::Cartesian(c) => Ok((
+            Some(frame_pose(program, frames, &m.frame, file, m.line)? * c.pose),
+            None,
+            None,
+        )),
+        Target::Joints(j) => match robot {
+            Some(r) => joint_target_pose(program, m, r, j),
+            None => Ok((None, Some(j.joints.clone()), None)),
+        },
+        Target::Unknown(_) => Ok((None, None, None)),
+    }
+}
+
+/// Every motion with a stated target, in the robot base frame, in file order; motions to
+/// targets the program does not state are left out and noted.
 ///
 /// # Errors
 /// A target in a frame neither declared nor given; FK failure for a joint target.
@@ -234,53 +301,6 @@ pub fn base_path(
             .get(m.file)
             .map(|f| f.name.clone())
             .unwrap_or_default();
-        let to_base = |t: &Target| -> Result<Resolved> {
-            match t {
-                Target::Cartesian(c) => Ok((
-                    Some(frame_pose(program, frames, &m.frame, &file, m.line)? * c.pose),
-                    None,
-                    None,
-                )),
-                Target::Joints(j) => match robot {
-                    // The program states the controller's joint values; the model's may differ
-                    // in sign, zero and coupling (`Robot::controller_map`).
-                    Some(r) => {
-                        let n = r.n_joints();
-                        if j.joints.len() < n {
-                            return Err(ProgramError::Correction {
-                                at: program.motion_location(m),
-                                reason: format!(
-                                    "the joint target has {} values, the robot {n} joints",
-                                    j.joints.len()
-                                ),
-                            });
-                        }
-                        let err =
-                            |e: robocal_kinematics::KinematicsError| ProgramError::Correction {
-                                at: program.motion_location(m),
-                                reason: format!("FK of the joint target: {e}"),
-                            };
-                        // Mapped without the finiteness check: a value out of range is the
-                        // check's verdict on this motion, not an error of the whole program.
-                        let q = model_from_controller_lenient(r, &j.joints[..n]);
-                        // The pose of a value that is not finite is taken at zero; the motion
-                        // is infeasible anyway.
-                        let q_fk: Vec<f64> = q
-                            .iter()
-                            .map(|v| if v.is_finite() { *v } else { 0.0 })
-                            .collect();
-                        let world = r.fk(&q_fk).map_err(err)?;
-                        Ok((
-                            Some(r.base().inverse() * world),
-                            Some(j.joints.clone()),
-                            Some(q),
-                        ))
-                    }
-                    None => Ok((None, Some(j.joints.clone()), None)),
-                },
-                Target::Unknown(_) => Ok((None, None, None)),
-            }
-        };
         if let Target::Unknown(text) = &m.target {
             notes.push(Note {
                 file: file.clone(),
@@ -289,9 +309,10 @@ pub fn base_path(
             });
             continue;
         }
-        let (pose, joints, model_joints) = to_base(&m.target)?;
+        let (pose, joints, model_joints) =
+            target_in_base(program, frames, robot, m, &file, &m.target)?;
         let via = match &m.via {
-            Some(v) => to_base(v)?.0,
+            Some(v) => target_in_base(program, frames, robot, m, &file, v)?.0,
             None => None,
         };
         out.push(PathMotion {
@@ -307,6 +328,33 @@ pub fn base_path(
         });
     }
     Ok((out, notes))
+}
+
+/// What a check says of a motion [`in_execution_order`] leaves out.
+pub const NOT_REACHED: &str = "not reached from the program's entry routine (RAPID main) \
+     through the procedure calls the reader follows: not part of the checked path (a routine \
+     run another way, by an interrupt, another task or a late-bound call, is not checked)";
+
+/// The motions of a path (as [`base_path`] gives them) in the order the program runs them,
+/// where the reader follows procedure calls ([`Motion::execution`], RAPID from `main`):
+/// every motion the entry routine reaches, at its rank, once (a routine called more than
+/// once is followed at its first call). A motion the entry routine never reaches is not
+/// part of the run as read: it is left out of the path and returned apart (second), so that
+/// it is not checked as if it ran between two others. Where no motion has a rank (the
+/// dialect runs its file top to bottom, or no entry routine was found), the path stays in
+/// file order and nothing is left out.
+pub fn in_execution_order(
+    program: &Program,
+    motions: Vec<PathMotion>,
+) -> (Vec<PathMotion>, Vec<PathMotion>) {
+    let rank = |m: &PathMotion| program.motions.get(m.motion).and_then(|x| x.execution);
+    if !program.motions.iter().any(|m| m.execution.is_some()) {
+        return (motions, Vec::new());
+    }
+    let (mut reached, not_reached): (Vec<PathMotion>, Vec<PathMotion>) =
+        motions.into_iter().partition(|m| rank(m).is_some());
+    reached.sort_by_key(|m| rank(m));
+    (reached, not_reached)
 }
 
 /// Appends one row; `Err` when a number is not finite in the CSV's units (mm, deg, mm/s),
@@ -408,6 +456,61 @@ pub fn to_csv(motions: &[PathMotion], source: &str, arc_step_m: f64) -> Result<S
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    /// `main` calls `b` before `a`, `a` twice; `never` is not called.
+    const CALLS: &str = "\
+MODULE M
+  CONST robtarget pa := [[10,0,0],[0,0,1,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];
+  CONST robtarget pb := [[20,0,0],[0,0,1,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];
+  PROC never()
+    MoveL pb, v100, fine, tool0;
+  ENDPROC
+  PROC a()
+    MoveL pa, v100, fine, tool0;
+  ENDPROC
+  PROC b()
+    MoveJ pb, v100, fine, tool0;
+  ENDPROC
+  PROC main()
+    b;
+    a;
+    a;
+  ENDPROC
+ENDMODULE
+";
+
+    fn lines(motions: &[PathMotion]) -> Vec<usize> {
+        motions.iter().map(|m| m.line).collect()
+    }
+
+    #[test]
+    fn the_path_in_execution_order_follows_the_calls_and_leaves_out_what_main_never_reaches() {
+        let p = crate::parse_program(
+            "rapid",
+            vec![crate::SourceFile::new("m.mod", CALLS.as_bytes().to_vec())],
+        )
+        .unwrap();
+        let (motions, _) = base_path(&p, &HashMap::new(), None).unwrap();
+        assert_eq!(lines(&motions), [5, 8, 11]);
+        let (run, left_out) = in_execution_order(&p, motions);
+        assert_eq!(lines(&run), [11, 8]);
+        assert_eq!(lines(&left_out), [5]);
+        assert_eq!(run[0].kind, MoveKind::Joint);
+        // A dialect that runs its file top to bottom keeps file order, nothing left out.
+        let ur = crate::parse_program(
+            "urscript",
+            vec![crate::SourceFile::new(
+                "j.script",
+                b"def j():\n  movel(p[0.1,0,0.3,0,3.14,0])\n  movej(p[0.2,0,0.3,0,3.14,0])\nend\n"
+                    .to_vec(),
+            )],
+        )
+        .unwrap();
+        let (motions, _) = base_path(&ur, &HashMap::new(), None).unwrap();
+        let (run, left_out) = in_execution_order(&ur, motions);
+        assert_eq!(lines(&run), [2, 3]);
+        assert!(left_out.is_empty());
+    }
 
     #[test]
     fn arc_passes_through_its_three_points_on_a_circle() {

@@ -17,6 +17,8 @@
 //! verdict is worse than the first check's is a disagreement: [`WrittenCheck::agrees`] is
 //! false and the caller must not hand the program to the robot.
 
+mod order;
+
 use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
@@ -25,8 +27,8 @@ use robocal_kinematics::Robot;
 use robocal_pathregen::{Params, Path, Reason, Regeneration, Tag, Waypoint};
 use robocal_programs::{
     Arc, Corrected, CorrectionInput, CorrectionOptions, GivenPose, Mode, MoveKind, Note,
-    PathMotion, Program, SourceFile, Target, base_path, check_given_poses,
-    correct_motions_to_poses, motions_in_scope, parse_program, registered_work_object,
+    PathMotion, Program, SourceFile, base_path, check_given_poses, correct_motions_to_poses,
+    motions_in_scope, parse_program, registered_work_object,
 };
 
 use crate::{
@@ -73,26 +75,6 @@ impl MotionRef {
     }
 }
 
-/// The pendant's line number of a Fanuc LS line (`   5:  L P[3] ...`), `None` for any other
-/// dialect or line.
-fn pendant_line(program: &Program, file: usize, line: usize) -> Option<usize> {
-    if program.dialect != "fanuc-ls" {
-        return None;
-    }
-    let text = program.files.get(file)?.line_bytes(line);
-    let text = std::str::from_utf8(text).ok()?.trim_start();
-    let (number, _) = text.split_once(':')?;
-    number.trim().parse().ok()
-}
-
-fn target_name(t: &Target) -> Option<String> {
-    match t {
-        Target::Cartesian(c) => c.name.clone(),
-        Target::Joints(j) => j.name.clone(),
-        Target::Unknown(text) => Some(text.clone()),
-    }
-}
-
 /// A program's motions as a path in the robot base frame, each waypoint with its motion.
 #[derive(Debug, Clone)]
 pub struct ProgramPath {
@@ -100,12 +82,16 @@ pub struct ProgramPath {
     pub path: Path,
     /// For every waypoint of [`ProgramPath::path`], its index into [`ProgramPath::motions`].
     pub waypoint_motion: Vec<usize>,
-    /// The motions with a stated target, in program order.
+    /// The motions with a stated target, in the order the path follows them.
     pub motions: Vec<MotionRef>,
     /// The same motions resolved into the robot base frame.
     pub path_motions: Vec<PathMotion>,
-    /// Remarks (motions to targets the program does not state, left out).
+    /// Remarks (motions to targets the program does not state, or never reached: left out).
     pub notes: Vec<Note>,
+    /// The path follows execution order (RAPID: the calls from `main`), not file order.
+    pub execution_order: bool,
+    /// The motions the entry routine never reaches: not in the path, so not checked.
+    pub not_reached: Vec<MotionRef>,
 }
 
 fn invalid(at: &PathMotion, reason: &str) -> Error {
@@ -133,25 +119,18 @@ impl ProgramPath {
         frames: &HashMap<String, Isometry3<f64>>,
         robot: Option<&Robot>,
     ) -> Result<ProgramPath> {
-        let (path_motions, notes) = base_path(program, frames, robot)?;
+        let (path_motions, mut notes) = base_path(program, frames, robot)?;
+        let followed = order::followed(program, path_motions, &mut notes);
+        let path_motions = followed.motions;
         let mut waypoints = Vec::new();
         let mut waypoint_motion = Vec::new();
         let mut motions = Vec::with_capacity(path_motions.len());
         let mut prev: Option<Isometry3<f64>> = None;
         for (i, m) in path_motions.iter().enumerate() {
-            let source = &program.motions[m.motion];
             let Some(pose) = m.pose else {
                 return Err(invalid(m, "a joint target needs the robot for its pose"));
             };
-            motions.push(MotionRef {
-                motion: m.motion,
-                file: m.file.clone(),
-                line: m.line,
-                pendant_line: pendant_line(program, source.file, source.line),
-                target: target_name(&source.target),
-                kind: m.kind.as_str(),
-                joint_target: matches!(source.target, Target::Joints(_)),
-            });
+            motions.push(order::motion_ref(program, m));
             let with_speed = |w: Waypoint| Waypoint {
                 speed_m_s: m.speed_m_s,
                 ..w
@@ -192,7 +171,7 @@ impl ProgramPath {
             return Err(Error::Cell {
                 source_name: file.to_string(),
                 field: "program".into(),
-                reason: "the program has no motion to a stated target".into(),
+                reason: order::no_motion_reason(&followed.not_reached),
             });
         }
         Ok(ProgramPath {
@@ -201,6 +180,8 @@ impl ProgramPath {
             motions,
             path_motions,
             notes,
+            execution_order: followed.execution_order,
+            not_reached: followed.not_reached,
         })
     }
 
@@ -465,7 +446,8 @@ pub fn check_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         &setup.tool_axis,
         progress,
     )?;
-    let report = report_of_check(&check, setup.robot, setup.start);
+    let mut report = report_of_check(&check, setup.robot, setup.start);
+    order::state_order(&mut report, path);
     let lines = line_verdicts(&report, &check.search.chosen, path);
     Ok(ProgramCheck {
         check,
@@ -859,7 +841,7 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         &reached,
         &poses,
     ) {
-        Ok(c) => c,
+        Ok(c) => order::stated(c, &mut cal.report, &cad_path),
         Err(e) if !regenerated_targets.is_empty() => {
             return Err(Error::RegeneratedNotWritable {
                 targets: regenerated_targets.join(", "),
