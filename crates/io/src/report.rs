@@ -356,7 +356,7 @@ impl Report {
                 e.required_rad_per_s * f,
                 e.limit_rad_per_s * f,
                 e.speed_m_s * 1e3,
-                names.name(e.segment - 1),
+                names.name(e.segment.saturating_sub(1)),
                 names.name(e.segment),
                 e.at_m * 1e3,
                 e.samples_over

@@ -415,7 +415,7 @@ fn stretch_problems(regen: &Regeneration, verdict: &Verdict) -> Vec<StretchProbl
             reason: robocal_pathregen::Reason::WristFlip.as_str().into(),
             segments: f.segments,
             detail: format!(
-                "joint {} turns {:+.1} deg while the tool turns {:.1} deg between {:.1} and {:.1} mm                  along the path (more than {:.0} deg within {:.0} mm)",
+                "joint {} turns {:+.1} deg while the tool turns {:.1} deg between {:.1} and {:.1} mm along the path (more than {:.0} deg within {:.0} mm)",
                 f.joint + 1,
                 f.turn_rad.to_degrees(),
                 f.tool_rotation_rad.to_degrees(),
@@ -436,7 +436,7 @@ fn stretch_problems(regen: &Regeneration, verdict: &Verdict) -> Vec<StretchProbl
             reason: robocal_pathregen::Reason::JointSpeed.as_str().into(),
             segments: [e.segment, e.segment],
             detail: format!(
-                "joint {} needs {:.1} {unit} at {:.1} mm along the path at the programmed {:.1}                  mm/s; its limit is {:.1} {unit}",
+                "joint {} needs {:.1} {unit} at {:.1} mm along the path at the programmed {:.1} mm/s; its limit is {:.1} {unit}",
                 e.joint + 1,
                 e.required_rad_per_s * f,
                 e.at_m * 1e3,
