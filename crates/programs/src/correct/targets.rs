@@ -434,13 +434,13 @@ pub(super) fn targets_mode(
     poses: &[Option<Isometry3<f64>>],
     verdicts: &mut Vec<(Verdict, String)>,
 ) -> Result<()> {
-    let program = ctx.program;
-    for i in 0..program.motions.len() {
+    // One scope entry per motion of the program.
+    for (i, in_scope) in scope.iter().enumerate() {
         let ends = (
             reached.get(i).and_then(|q| q.as_deref()),
             poses.get(i).and_then(Option::as_ref),
         );
-        let v = target_verdict(ctx, i, &scope[i], ends, verdicts)?;
+        let v = target_verdict(ctx, i, in_scope, ends, verdicts)?;
         verdicts.push(v);
     }
     Ok(())
