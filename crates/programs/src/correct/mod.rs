@@ -31,7 +31,7 @@
 //! Fanuc's turn numbers; see [`crate::config`]), rewrites those that changed and keeps the
 //! geometry-dependent rest (KUKA `S`, ABB `cfx`, Fanuc flip/up/top), saying so per target.
 //! Joint targets carry no configuration data in these dialects. Configuration data stated apart
-//! from the target and shared by several (Yaskawa `///RCONF`, [`Configuration::Stated`]) is
+//! from the target and shared by several (Yaskawa `///RCONF`, [`Configuration::Stated`](crate::model::Configuration::Stated)) is
 //! never rewritten; its dialect's [`crate::Dialect::recheck_configuration`] says per target
 //! whether the reached joints agree.
 
@@ -353,7 +353,7 @@ struct Ctx<'a> {
 pub const OFFSET_TOLERANCE_M: f64 = 0.5e-6;
 /// Apply the correction to every motion of `program` in `mode` ([`Scope::All`]); nothing is
 /// written, the new file contents are returned (all or nothing). A motion the reader flagged
-/// ([`Motion::issues`]) or whose joint target cannot be re-solved is not changed and gets the
+/// ([`Motion::issues`](crate::model::Motion::issues)) or whose joint target cannot be re-solved is not changed and gets the
 /// verdict [`Verdict::NotCorrected`].
 ///
 /// # Errors
