@@ -451,6 +451,87 @@ pub fn calibrate_tcp(
     given_rotation: Option<UnitQuaternion<f64>>,
     options: &TcpOptions,
 ) -> Result<TcpCalibration> {
+    check_inputs(poses, method, given_rotation)?;
+    let (z_row, x_row) = direction_rows(poses, method)?;
+    let points = point_rows(poses, method)?;
+    let fit = fit_position(poses, &points, options)?;
+    let mut stats = residual_statistics(poses.len(), &points, &fit, options);
+    if fit.spread_deg < options.weak_spread_deg {
+        let v = fit.weakest_direction_flange;
+        stats.warnings.insert(
+            0,
+            TcpWarning::WeakOrientations {
+                spread_deg: fit.spread_deg,
+                direction_flange: [v.x, v.y, v.z],
+                suggestion: suggestion(&v),
+            },
+        );
+    }
+
+    // Bounds on the position.
+    let nf = points.len() as f64;
+    let variance = stats.sigma_m * stats.sigma_m;
+    let tcp_covariance_m2 = fit.inverse_gram * variance;
+    let point_covariance = fit.r_mean * tcp_covariance_m2 * fit.r_mean.transpose()
+        + Matrix3::identity() * (variance / nf);
+    let dof_f = stats.dof as f64;
+    let uncertainty_95_m =
+        quantile::norm_quantile(&eigenvalues(&tcp_covariance_m2), dof_f, TCP_CONFIDENCE);
+    let point_uncertainty_95_m =
+        quantile::norm_quantile(&eigenvalues(&point_covariance), dof_f, TCP_CONFIDENCE);
+
+    let rows = OrientationRows {
+        poses,
+        method,
+        given_rotation,
+        z_row,
+        x_row,
+        variance,
+        dof: dof_f,
+    };
+    let (rotation, uncertainty_95_rad) = tool_orientation(&rows, options, &mut stats.warnings)?;
+    let (t, point, sigma_m) = (fit.t, fit.point, stats.sigma_m);
+    let flange_from_tcp = Isometry3::from_parts(t.into(), rotation);
+    let finite_result = t.iter().chain(point.iter()).all(|x| x.is_finite())
+        && sigma_m.is_finite()
+        && rotation.coords.iter().all(|x| x.is_finite());
+    if !finite_result {
+        return Err(RegistrationError::NonFiniteResult {
+            what: "the tool calibration".into(),
+            reason: format!(
+                "the arithmetic overflowed (residual sigma {sigma_m} m); are the poses in metres?"
+            ),
+        });
+    }
+    Ok(TcpCalibration {
+        method,
+        flange_from_tcp,
+        point_base: Point3::from(point),
+        residuals: stats.residuals,
+        residual_norms_m: stats.residual_norms_m,
+        rms_m: stats.rms_m,
+        max_m: stats.max_m,
+        leave_one_out_m: stats.leave_one_out_m,
+        outliers: stats.outliers,
+        sigma_m,
+        dof: stats.dof,
+        tcp_covariance_m2,
+        uncertainty_95_m,
+        point_uncertainty_95_m,
+        uncertainty_95_rad,
+        orientation_spread_rad: fit.orientation_spread_rad,
+        weakest_direction_flange: fit.weakest_direction_flange,
+        warnings: stats.warnings,
+    })
+}
+
+/// Checks what a calibration is given before any arithmetic: the number of poses, every pose
+/// value finite and in range, and a given orientation only for the 4-point method, finite.
+fn check_inputs(
+    poses: &[TcpPose],
+    method: TcpMethod,
+    given_rotation: Option<UnitQuaternion<f64>>,
+) -> Result<()> {
     if poses.len() > MAX_TCP_POSES {
         return Err(RegistrationError::TcpPoseCount {
             method,
@@ -469,7 +550,13 @@ pub fn calibrate_tcp(
             finite(|| format!("given_rotation.{name}"), q.coords[k])?;
         }
     }
-    // Roles: a role the method does not use, or a second z / x row, is an error.
+    Ok(())
+}
+
+/// The indices of the `z` and `x` rows, `(z, x)`: a role the method does not use, a `z` / `x`
+/// row with no `point` row above it, a second one, or one the method needs and that is
+/// missing, is an error.
+fn direction_rows(poses: &[TcpPose], method: TcpMethod) -> Result<(Option<usize>, Option<usize>)> {
     let mut z_row = None;
     let mut x_row = None;
     for (i, p) in poses.iter().enumerate() {
@@ -525,6 +612,11 @@ pub fn calibrate_tcp(
             });
         }
     }
+    Ok((z_row, x_row))
+}
+
+/// The indices of the `point` rows, at least [`MIN_TCP_POINT_POSES`] of them.
+fn point_rows(poses: &[TcpPose], method: TcpMethod) -> Result<Vec<usize>> {
     let points: Vec<usize> = (0..poses.len())
         .filter(|&i| poses[i].role == TcpRole::Point)
         .collect();
@@ -536,9 +628,35 @@ pub fn calibrate_tcp(
             got: n,
         });
     }
+    Ok(points)
+}
 
-    // The centred system D t = -c.
-    let nf = n as f64;
+/// The least-squares TCP position of the centred system `D t = -c` and what its SVD says.
+struct PositionFit {
+    /// `R_k` of every `point` row, in the order of [`point_rows`].
+    rotations: Vec<Matrix3<f64>>,
+    /// `p_k` of every `point` row.
+    positions: Vec<Vector3<f64>>,
+    /// `Rbar`, the mean of the rotation matrices.
+    r_mean: Matrix3<f64>,
+    /// `U` of the SVD of `D` (`3N x 3`).
+    u: DMatrix<f64>,
+    /// The TCP in the flange frame.
+    t: Vector3<f64>,
+    /// `(D^T D)^-1 = V S^-2 V^T`.
+    inverse_gram: Matrix3<f64>,
+    /// The fixed point in the base frame, `P = Rbar t + pbar`.
+    point: Vector3<f64>,
+    /// Orientation spreads about the principal directions (radians), largest first.
+    orientation_spread_rad: [f64; 3],
+    /// The weakest direction of the TCP (flange frame).
+    weakest_direction_flange: Vector3<f64>,
+    /// The smallest spread in degrees.
+    spread_deg: f64,
+}
+
+/// `R_k` and `p_k` of the `point` rows.
+fn point_poses(poses: &[TcpPose], points: &[usize]) -> (Vec<Matrix3<f64>>, Vec<Vector3<f64>>) {
     let rotations: Vec<Matrix3<f64>> = points
         .iter()
         .map(|&i| {
@@ -553,6 +671,15 @@ pub fn calibrate_tcp(
         .iter()
         .map(|&i| poses[i].base_from_flange.translation.vector)
         .collect();
+    (rotations, positions)
+}
+
+/// Solves `D t = -c` over the `point` rows by the SVD of `D`, `t = -V S^-1 U^T c`, and refuses
+/// an orientation spread below [`TcpOptions::refuse_spread_deg`].
+fn fit_position(poses: &[TcpPose], points: &[usize], options: &TcpOptions) -> Result<PositionFit> {
+    let n = points.len();
+    let nf = n as f64;
+    let (rotations, positions) = point_poses(poses, points);
     let r_mean = rotations.iter().fold(Matrix3::zeros(), |a, r| a + r) / nf;
     let p_mean = positions.iter().fold(Vector3::zeros(), |a, p| a + p) / nf;
     let mut d = DMatrix::<f64>::zeros(3 * n, 3);
@@ -563,16 +690,17 @@ pub fn calibrate_tcp(
         c.rows_mut(3 * k, 3).copy_from(&(positions[k] - p_mean));
     }
     let svd = d.svd(true, true);
-    let (Some(u), Some(v_t)) = (svd.u.as_ref(), svd.v_t.as_ref()) else {
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
         return Err(RegistrationError::NonFiniteResult {
             what: "the tool calibration".into(),
             reason: "the SVD of the orientation differences did not converge".into(),
         });
     };
+    let singular_values = svd.singular_values;
     let mut order = [0usize, 1, 2];
-    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+    order.sort_by(|&a, &b| singular_values[b].total_cmp(&singular_values[a]));
     let chord = |s: f64| 2.0 * (s / nf.sqrt() / 2.0).min(1.0).asin();
-    let orientation_spread_rad = order.map(|k| chord(svd.singular_values[k]));
+    let orientation_spread_rad = order.map(|k| chord(singular_values[k]));
     let weakest = order[2];
     let weakest_direction_flange =
         Vector3::new(v_t[(weakest, 0)], v_t[(weakest, 1)], v_t[(weakest, 2)]);
@@ -597,21 +725,60 @@ pub fn calibrate_tcp(
     let mut t = Vector3::zeros();
     let mut inverse_gram = Matrix3::zeros(); // (D^T D)^-1 = V S^-2 V^T
     for k in 0..3 {
-        let s = svd.singular_values[k];
+        let s = singular_values[k];
         let vk = Vector3::new(v_t[(k, 0)], v_t[(k, 1)], v_t[(k, 2)]);
         let uk = u.column(k);
         t -= vk * (uk.dot(&c) / s);
         inverse_gram += vk * vk.transpose() / (s * s);
     }
     let point = r_mean * t + p_mean;
+    Ok(PositionFit {
+        rotations,
+        positions,
+        r_mean,
+        u,
+        t,
+        inverse_gram,
+        point,
+        orientation_spread_rad,
+        weakest_direction_flange,
+        spread_deg,
+    })
+}
 
-    // Residuals, leave-one-out, outliers.
-    let mut residuals = vec![None; poses.len()];
-    let mut residual_norms_m = vec![None; poses.len()];
-    let mut leave_one_out_m = vec![None; poses.len()];
+/// The residuals of a position fit, their statistics, the exact leave-one-out residuals and
+/// the outliers they flag (per pose index, `None` for `z` and `x` rows).
+struct ResidualStatistics {
+    residuals: Vec<Option<Vector3<f64>>>,
+    residual_norms_m: Vec<Option<f64>>,
+    leave_one_out_m: Vec<Option<f64>>,
+    rms_m: f64,
+    max_m: f64,
+    sigma_m: f64,
+    dof: usize,
+    outliers: Vec<usize>,
+    /// The outlier warnings, in pose order.
+    warnings: Vec<TcpWarning>,
+}
+
+/// Residuals `e_k = R_k t + p_k - P`, `s^2 = SSE / (3N - 6)`, and for every `point` row the
+/// leave-one-out residual `(I - H_kk)^-1 e_k` with `H_kk = U_k U_k^T + I / N`, flagged as an
+/// outlier by the rule of [`TcpOptions::outlier_factor`].
+fn residual_statistics(
+    pose_count: usize,
+    points: &[usize],
+    fit: &PositionFit,
+    options: &TcpOptions,
+) -> ResidualStatistics {
+    let n = points.len();
+    let nf = n as f64;
+    let (t, point, u) = (fit.t, fit.point, &fit.u);
+    let mut residuals = vec![None; pose_count];
+    let mut residual_norms_m = vec![None; pose_count];
+    let mut leave_one_out_m = vec![None; pose_count];
     let mut errors = Vec::with_capacity(n);
     for k in 0..n {
-        let e = rotations[k] * t + positions[k] - point;
+        let e = fit.rotations[k] * t + fit.positions[k] - point;
         residuals[points[k]] = Some(e);
         residual_norms_m[points[k]] = Some(e.norm());
         errors.push(e);
@@ -650,131 +817,129 @@ pub fn calibrate_tcp(
             }
         }
     }
-    if spread_deg < options.weak_spread_deg {
-        let v = weakest_direction_flange;
-        warnings.insert(
-            0,
-            TcpWarning::WeakOrientations {
-                spread_deg,
-                direction_flange: [v.x, v.y, v.z],
-                suggestion: suggestion(&v),
-            },
-        );
+    ResidualStatistics {
+        residuals,
+        residual_norms_m,
+        leave_one_out_m,
+        rms_m,
+        max_m,
+        sigma_m,
+        dof,
+        outliers,
+        warnings,
     }
+}
 
-    // Bounds on the position.
-    let variance = sigma_m * sigma_m;
-    let tcp_covariance_m2 = inverse_gram * variance;
-    let point_covariance =
-        r_mean * tcp_covariance_m2 * r_mean.transpose() + Matrix3::identity() * (variance / nf);
-    let eig = |m: &Matrix3<f64>| -> Vec<f64> {
-        m.symmetric_eigenvalues()
-            .iter()
-            .copied()
-            .collect::<Vec<_>>()
-    };
-    let dof_f = dof as f64;
-    let uncertainty_95_m = quantile::norm_quantile(&eig(&tcp_covariance_m2), dof_f, TCP_CONFIDENCE);
-    let point_uncertainty_95_m =
-        quantile::norm_quantile(&eig(&point_covariance), dof_f, TCP_CONFIDENCE);
+/// The eigenvalues of a symmetric 3x3 matrix, in nalgebra's order.
+fn eigenvalues(m: &Matrix3<f64>) -> Vec<f64> {
+    m.symmetric_eigenvalues()
+        .iter()
+        .copied()
+        .collect::<Vec<_>>()
+}
 
-    // The orientation.
-    let (rotation, uncertainty_95_rad) = match method {
-        TcpMethod::FourPoint => (
-            given_rotation.unwrap_or_else(UnitQuaternion::identity),
+/// What the orientation step of a calibration reads: the poses, the method, a given
+/// orientation, the `z` / `x` rows and the touch variance with its degrees of freedom.
+struct OrientationRows<'a> {
+    poses: &'a [TcpPose],
+    method: TcpMethod,
+    given_rotation: Option<UnitQuaternion<f64>>,
+    z_row: Option<usize>,
+    x_row: Option<usize>,
+    /// `s^2`, the per-coordinate touch variance (m^2).
+    variance: f64,
+    /// The degrees of freedom of `s`.
+    dof: f64,
+}
+
+/// The tool's orientation in the flange frame and its 95 % bound (radians, `None` when
+/// given): the given one (4-point), the smallest turn of `z` onto the `z` row's direction
+/// (5-point, bound on the tilt `2 s^2 / d_z^2` per axis), or the frame of the `z` and `x` rows
+/// (6-point, see [`six_point_orientation`]).
+fn tool_orientation(
+    rows: &OrientationRows<'_>,
+    options: &TcpOptions,
+    warnings: &mut Vec<TcpWarning>,
+) -> Result<(UnitQuaternion<f64>, Option<f64>)> {
+    let method = rows.method;
+    match method {
+        TcpMethod::FourPoint => Ok((
+            rows.given_rotation.unwrap_or_else(UnitQuaternion::identity),
             None,
-        ),
+        )),
         TcpMethod::FivePoint | TcpMethod::SixPoint => {
-            let Some(zi) = z_row else {
+            let Some(zi) = rows.z_row else {
                 return Err(RegistrationError::TcpPoseCount {
                     method,
                     needed: "one z row".into(),
                     got: 0,
                 });
             };
-            let (_, z_axis, z_length) = direction_row(poses, zi, options)?;
-            let tilt_variance = 2.0 * variance / (z_length * z_length);
+            let (_, z_axis, z_length) = direction_row(rows.poses, zi, options)?;
+            let tilt_variance = 2.0 * rows.variance / (z_length * z_length);
             if method == TcpMethod::FivePoint {
                 let rotation = UnitQuaternion::rotation_between(&Vector3::z(), &z_axis)
                     .unwrap_or_else(|| {
                         UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
                     });
-                let bound =
-                    quantile::norm_quantile(&[tilt_variance, tilt_variance], dof_f, TCP_CONFIDENCE);
-                (rotation, Some(bound))
-            } else {
-                let Some(xi) = x_row else {
-                    return Err(RegistrationError::TcpPoseCount {
-                        method,
-                        needed: "one x row".into(),
-                        got: 0,
-                    });
-                };
-                let (_, x_raw, x_length) = direction_row(poses, xi, options)?;
-                let error_deg =
-                    (90.0 - x_raw.dot(&z_axis).clamp(-1.0, 1.0).acos().to_degrees()).abs();
-                if error_deg > options.max_perpendicularity_error_deg {
-                    return Err(bad_pose(
-                        xi,
-                        TcpRole::X,
-                        format!(
-                            "its direction is {error_deg:.2} deg from perpendicular to the \
-                             tool's z (at most {} deg); move along the tool's +x",
-                            options.max_perpendicularity_error_deg
-                        ),
-                    ));
-                }
-                if error_deg > options.warn_perpendicularity_error_deg {
-                    warnings.push(TcpWarning::NotPerpendicular {
-                        index: xi,
-                        error_deg,
-                    });
-                }
-                let x_axis = (x_raw - z_axis * x_raw.dot(&z_axis)).normalize();
-                let y_axis = z_axis.cross(&x_axis);
-                let matrix = Matrix3::from_columns(&[x_axis, y_axis, z_axis]);
-                let rotation =
-                    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(matrix));
-                let turn_variance = 2.0 * variance / (x_length * x_length);
                 let bound = quantile::norm_quantile(
-                    &[tilt_variance, tilt_variance, turn_variance],
-                    dof_f,
+                    &[tilt_variance, tilt_variance],
+                    rows.dof,
                     TCP_CONFIDENCE,
                 );
-                (rotation, Some(bound))
+                Ok((rotation, Some(bound)))
+            } else {
+                six_point_orientation(rows, z_axis, tilt_variance, options, warnings)
             }
         }
+    }
+}
+
+/// The 6-point orientation: the `x` row's direction made perpendicular to the tool's `z`
+/// (Gram-Schmidt, refused beyond [`TcpOptions::max_perpendicularity_error_deg`]), `y = z x x`,
+/// and the bound on the whole rotation (tilt variance twice, turn `2 s^2 / d_x^2`).
+fn six_point_orientation(
+    rows: &OrientationRows<'_>,
+    z_axis: Vector3<f64>,
+    tilt_variance: f64,
+    options: &TcpOptions,
+    warnings: &mut Vec<TcpWarning>,
+) -> Result<(UnitQuaternion<f64>, Option<f64>)> {
+    let Some(xi) = rows.x_row else {
+        return Err(RegistrationError::TcpPoseCount {
+            method: rows.method,
+            needed: "one x row".into(),
+            got: 0,
+        });
     };
-    let flange_from_tcp = Isometry3::from_parts(t.into(), rotation);
-    let finite_result = t.iter().chain(point.iter()).all(|x| x.is_finite())
-        && sigma_m.is_finite()
-        && rotation.coords.iter().all(|x| x.is_finite());
-    if !finite_result {
-        return Err(RegistrationError::NonFiniteResult {
-            what: "the tool calibration".into(),
-            reason: format!(
-                "the arithmetic overflowed (residual sigma {sigma_m} m); are the poses in metres?"
+    let (_, x_raw, x_length) = direction_row(rows.poses, xi, options)?;
+    let error_deg = (90.0 - x_raw.dot(&z_axis).clamp(-1.0, 1.0).acos().to_degrees()).abs();
+    if error_deg > options.max_perpendicularity_error_deg {
+        return Err(bad_pose(
+            xi,
+            TcpRole::X,
+            format!(
+                "its direction is {error_deg:.2} deg from perpendicular to the \
+                 tool's z (at most {} deg); move along the tool's +x",
+                options.max_perpendicularity_error_deg
             ),
+        ));
+    }
+    if error_deg > options.warn_perpendicularity_error_deg {
+        warnings.push(TcpWarning::NotPerpendicular {
+            index: xi,
+            error_deg,
         });
     }
-    Ok(TcpCalibration {
-        method,
-        flange_from_tcp,
-        point_base: Point3::from(point),
-        residuals,
-        residual_norms_m,
-        rms_m,
-        max_m,
-        leave_one_out_m,
-        outliers,
-        sigma_m,
-        dof,
-        tcp_covariance_m2,
-        uncertainty_95_m,
-        point_uncertainty_95_m,
-        uncertainty_95_rad,
-        orientation_spread_rad,
-        weakest_direction_flange,
-        warnings,
-    })
+    let x_axis = (x_raw - z_axis * x_raw.dot(&z_axis)).normalize();
+    let y_axis = z_axis.cross(&x_axis);
+    let matrix = Matrix3::from_columns(&[x_axis, y_axis, z_axis]);
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(matrix));
+    let turn_variance = 2.0 * rows.variance / (x_length * x_length);
+    let bound = quantile::norm_quantile(
+        &[tilt_variance, tilt_variance, turn_variance],
+        rows.dof,
+        TCP_CONFIDENCE,
+    );
+    Ok((rotation, Some(bound)))
 }

@@ -180,18 +180,9 @@ fn find_duplicate(points: &[Point3<f64>], tol: f64) -> Option<(usize, usize)> {
     None
 }
 
-pub(super) fn validate(
-    method: Method,
-    to_points: &[Point3<f64>],
-    from_points: &[Point3<f64>],
-    options: &FitOptions,
-) -> Result<Checked> {
-    if to_points.len() != from_points.len() {
-        return Err(RegistrationError::MismatchedCounts {
-            to: to_points.len(),
-            from: from_points.len(),
-        });
-    }
+/// Every coordinate of both point lists finite, then every one within
+/// [`MAX_COORDINATE_M`], each error naming the list, the pair and the axis.
+fn check_coordinates(to_points: &[Point3<f64>], from_points: &[Point3<f64>]) -> Result<()> {
     for (name, points) in [("to_points", to_points), ("from_points", from_points)] {
         for (i, p) in points.iter().enumerate() {
             for (k, axis) in ["x", "y", "z"].iter().enumerate() {
@@ -212,6 +203,76 @@ pub(super) fn validate(
             }
         }
     }
+    Ok(())
+}
+
+/// One point set checked for what `method` needs: no repeated point, and the spread ratio
+/// `sigma2/sigma1` (rigid, similarity: not collinear) or `sigma3/sigma1` (affine: not
+/// coplanar) above [`FitOptions::degenerate_ratio`]; a ratio below
+/// [`FitOptions::ill_conditioned_ratio`] is the returned warning.
+fn check_set(
+    set: &'static str,
+    points: &[Point3<f64>],
+    spread: [f64; 3],
+    method: Method,
+    options: &FitOptions,
+) -> Result<Option<Warning>> {
+    let (which, k) = if method == Method::Affine {
+        ("sigma3/sigma1", 2)
+    } else {
+        ("sigma2/sigma1", 1)
+    };
+    if let Some((i, j)) = find_duplicate(points, options.duplicate_tolerance_m) {
+        return Err(RegistrationError::DegeneratePoints {
+            set,
+            reason: format!(
+                "pairs #{} and #{} have the same {set} point ({:.3e} m apart); average repeated measurements first",
+                i + 1,
+                j + 1,
+                (points[i] - points[j]).norm()
+            ),
+        });
+    }
+    let ratio = spread[k] / spread[0];
+    if spread[0] == 0.0 || ratio <= options.degenerate_ratio {
+        let shape = if k == 1 { "collinear" } else { "coplanar" };
+        return Err(RegistrationError::DegeneratePoints {
+            set,
+            reason: format!(
+                "the points are {shape} ({which} = {ratio:.3e}, spreads {:.3e}, {:.3e}, {:.3e} m); {method} registration needs them {}",
+                spread[0],
+                spread[1],
+                spread[2],
+                if k == 1 {
+                    "not on one line"
+                } else {
+                    "not in one plane"
+                }
+            ),
+        });
+    }
+    Ok(
+        (ratio < options.ill_conditioned_ratio).then_some(Warning::IllConditioned {
+            set,
+            ratio,
+            which,
+        }),
+    )
+}
+
+pub(super) fn validate(
+    method: Method,
+    to_points: &[Point3<f64>],
+    from_points: &[Point3<f64>],
+    options: &FitOptions,
+) -> Result<Checked> {
+    if to_points.len() != from_points.len() {
+        return Err(RegistrationError::MismatchedCounts {
+            to: to_points.len(),
+            from: from_points.len(),
+        });
+    }
+    check_coordinates(to_points, from_points)?;
     let n = to_points.len();
     if n < method.min_points() {
         return Err(RegistrationError::TooFewPoints {
@@ -229,11 +290,7 @@ pub(super) fn validate(
     // Which sets must be non-degenerate: the rotation of a rigid fit needs both sets
     // non-collinear (the cross-covariance must have rank >= 2); an affine fit only needs the
     // source set to span 3-D (a degenerate target set just gives a singular L).
-    let (which, k) = if method == Method::Affine {
-        ("sigma3/sigma1", 2)
-    } else {
-        ("sigma2/sigma1", 1)
-    };
+    let k = if method == Method::Affine { 2 } else { 1 };
     let sets: &[PointSet<'_>] = if method == Method::Affine {
         &[("source", from_points, source_spread_m)]
     } else {
@@ -243,37 +300,8 @@ pub(super) fn validate(
         ]
     };
     for &(set, points, spread) in sets {
-        if let Some((i, j)) = find_duplicate(points, options.duplicate_tolerance_m) {
-            return Err(RegistrationError::DegeneratePoints {
-                set,
-                reason: format!(
-                    "pairs #{} and #{} have the same {set} point ({:.3e} m apart); average repeated measurements first",
-                    i + 1,
-                    j + 1,
-                    (points[i] - points[j]).norm()
-                ),
-            });
-        }
-        let ratio = spread[k] / spread[0];
-        if spread[0] == 0.0 || ratio <= options.degenerate_ratio {
-            let shape = if k == 1 { "collinear" } else { "coplanar" };
-            return Err(RegistrationError::DegeneratePoints {
-                set,
-                reason: format!(
-                    "the points are {shape} ({which} = {ratio:.3e}, spreads {:.3e}, {:.3e}, {:.3e} m); {method} registration needs them {}",
-                    spread[0],
-                    spread[1],
-                    spread[2],
-                    if k == 1 {
-                        "not on one line"
-                    } else {
-                        "not in one plane"
-                    }
-                ),
-            });
-        }
-        if ratio < options.ill_conditioned_ratio {
-            warnings.push(Warning::IllConditioned { set, ratio, which });
+        if let Some(warning) = check_set(set, points, spread, method, options)? {
+            warnings.push(warning);
         }
     }
     let ratio = source_spread_m[k] / source_spread_m[0];

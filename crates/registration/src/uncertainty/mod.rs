@@ -394,6 +394,86 @@ fn cholesky_inverse(m: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
     Ok(chol.solve(&DMatrix::identity(n, n)))
 }
 
+/// The number of parameters `k` of a fit (rigid 6, similarity 7, affine 12); an error for
+/// the three-point method, which constructs the frame instead of fitting it.
+fn parameter_count(method: Method) -> Result<usize> {
+    Ok(match method {
+        Method::Rigid => 6,
+        Method::Similarity => 7,
+        Method::Affine => 12,
+        _ => {
+            return Err(RegistrationError::NoUncertainty {
+                reason: format!(
+                    "the {method} method constructs the frame from exactly three points; no bound is computed for it (use rigid with more points)"
+                ),
+            });
+        }
+    })
+}
+
+/// What an affine fit's position Jacobian needs: `A^-1`, the translation and the source
+/// centroid (`None` for the other methods); an error when `A` is singular.
+fn affine_parts(
+    method: Method,
+    linear: &Matrix3<f64>,
+    translation: Vector3<f64>,
+    source_centroid: Vector3<f64>,
+) -> Result<Option<AffineParts>> {
+    if method != Method::Affine {
+        return Ok(None);
+    }
+    let inverse_linear = linear
+        .try_inverse()
+        .ok_or(RegistrationError::SingularTransform {
+            determinant: linear.determinant(),
+        })?;
+    Ok(Some(AffineParts {
+        inverse_linear,
+        translation,
+        source_centroid,
+    }))
+}
+
+/// The rotation Jacobian `S` (3 x k) of a fit with the linear part `linear`: for an affine
+/// fit the derivative of the polar rotation `R` of `A = R P` by the entries of `A`,
+/// `omega = R (tr(P) I - P)^-1 vex(R^T E - E^T R)`; for the others the rotation parameters
+/// themselves (columns 3..6).
+fn rotation_jacobian(method: Method, k: usize, linear: &Matrix3<f64>) -> Result<DMatrix<f64>> {
+    let polar = polar_decomposition(linear);
+    let rotation = *polar.rotation.matrix();
+    let mut rotation_jacobian = DMatrix::zeros(3, k);
+    match method {
+        Method::Affine => {
+            let p_sym = rotation.transpose() * linear;
+            let p_sym = (p_sym + p_sym.transpose()) * 0.5;
+            let m = Matrix3::identity() * p_sym.trace() - p_sym;
+            let m_inv = m
+                .try_inverse()
+                .ok_or_else(|| RegistrationError::NoUncertainty {
+                    reason: "the polar factor of the affine map is degenerate".into(),
+                })?;
+            for j in 0..3 {
+                for i in 0..3 {
+                    let mut e = Matrix3::zeros();
+                    e[(i, j)] = 1.0;
+                    let w = rotation.transpose() * e - e.transpose() * rotation;
+                    let v = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+                    let omega = rotation * (m_inv * v);
+                    for r in 0..3 {
+                        rotation_jacobian[(r, 3 * j + i)] = omega[r];
+                    }
+                }
+            }
+        }
+        _ => {
+            for r in 0..3 {
+                rotation_jacobian[(r, 3 + r)] = 1.0;
+            }
+        }
+    }
+    Ok(rotation_jacobian)
+}
+
 impl FrameUncertainty {
     /// The uncertainty of `registration`, fitted to `to_points` / `from_points` (the same
     /// lists, in the same order).
@@ -426,18 +506,7 @@ impl FrameUncertainty {
                 ),
             });
         }
-        let k = match method {
-            Method::Rigid => 6,
-            Method::Similarity => 7,
-            Method::Affine => 12,
-            _ => {
-                return Err(RegistrationError::NoUncertainty {
-                    reason: format!(
-                        "the {method} method constructs the frame from exactly three points; no bound is computed for it (use rigid with more points)"
-                    ),
-                });
-            }
-        };
+        let k = parameter_count(method)?;
         let linear = *registration.transform.linear();
         let translation = *registration.transform.translation();
         let fitted: Vec<Vector3<f64>> = from_points
@@ -449,53 +518,7 @@ impl FrameUncertainty {
             .iter()
             .fold(Vector3::zeros(), |a, p| a + p.coords)
             / n.max(1) as f64;
-        let polar = polar_decomposition(&linear);
-        let rotation = *polar.rotation.matrix();
-        let affine = if method == Method::Affine {
-            let inverse_linear =
-                linear
-                    .try_inverse()
-                    .ok_or(RegistrationError::SingularTransform {
-                        determinant: linear.determinant(),
-                    })?;
-            Some(AffineParts {
-                inverse_linear,
-                translation,
-                source_centroid,
-            })
-        } else {
-            None
-        };
-        let mut rotation_jacobian = DMatrix::zeros(3, k);
-        match method {
-            Method::Affine => {
-                let p_sym = rotation.transpose() * linear;
-                let p_sym = (p_sym + p_sym.transpose()) * 0.5;
-                let m = Matrix3::identity() * p_sym.trace() - p_sym;
-                let m_inv = m
-                    .try_inverse()
-                    .ok_or_else(|| RegistrationError::NoUncertainty {
-                        reason: "the polar factor of the affine map is degenerate".into(),
-                    })?;
-                for j in 0..3 {
-                    for i in 0..3 {
-                        let mut e = Matrix3::zeros();
-                        e[(i, j)] = 1.0;
-                        let w = rotation.transpose() * e - e.transpose() * rotation;
-                        let v = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
-                        let omega = rotation * (m_inv * v);
-                        for r in 0..3 {
-                            rotation_jacobian[(r, 3 * j + i)] = omega[r];
-                        }
-                    }
-                }
-            }
-            _ => {
-                for r in 0..3 {
-                    rotation_jacobian[(r, 3 + r)] = 1.0;
-                }
-            }
-        }
+        let affine = affine_parts(method, &linear, translation, source_centroid)?;
         let mut this = FrameUncertainty {
             method,
             sigma_m: 0.0,
@@ -503,7 +526,7 @@ impl FrameUncertainty {
             dof: 0,
             information: DMatrix::zeros(k, k),
             parameter_covariance: DMatrix::zeros(k, k),
-            rotation_jacobian,
+            rotation_jacobian: rotation_jacobian(method, k, &linear)?,
             centroid,
             affine,
             rotation_95_rad: 0.0,
@@ -511,12 +534,7 @@ impl FrameUncertainty {
             warnings: Vec::new(),
             lever_arms_m: [0.0; 3],
         };
-        let mut information = DMatrix::zeros(k, k);
-        for q in &fitted {
-            let b = this.position_jacobian(q);
-            information += b.transpose() * &b;
-        }
-        this.information = information;
+        this.information = this.information_matrix(&fitted);
 
         let rss: f64 = registration
             .diagnostics
@@ -526,18 +544,42 @@ impl FrameUncertainty {
             .sum();
         let dof = (3 * n).saturating_sub(k);
         this.dof = dof;
+        let (sigma_m, sigma_source) = this.choose_sigma(options, rss, n, k)?;
+        this.sigma_m = sigma_m;
+        this.sigma_source = sigma_source;
+        let inverse = cholesky_inverse(&this.information, "information matrix of the fit")?;
+        this.parameter_covariance = inverse * (sigma_m * sigma_m);
+        let rot_cov = this.rotation_covariance();
+        this.rotation_95_rad = radius_bound(&rot_cov, this.bound_dof());
+        this.observe(&fitted, from_points, &source_centroid, options.weak_ratio);
+        Ok(this)
+    }
+
+    /// The sigma the bounds use and where it comes from: the residual estimate
+    /// `sqrt(RSS / dof)`, the stated one, or the estimate when the residuals are too large for
+    /// the stated one (`RSS / sigma^2` beyond the chi-square quantile at
+    /// [`UncertaintyOptions::consistency_alpha`], with a warning); an error when there is
+    /// neither (`self.dof` is zero and no sigma is stated).
+    fn choose_sigma(
+        &mut self,
+        options: &UncertaintyOptions,
+        rss: f64,
+        n: usize,
+        k: usize,
+    ) -> Result<(f64, SigmaSource)> {
+        let (method, dof) = (self.method, self.dof);
         let estimated = if dof > 0 {
             Some((rss / dof as f64).sqrt())
         } else {
             None
         };
-        let (sigma_m, sigma_source) = match (options.measurement_sigma_m, estimated) {
+        Ok(match (options.measurement_sigma_m, estimated) {
             (Some(stated), Some(est)) => {
                 let chi_square = rss / (stated * stated);
                 let limit =
                     quantile::scaled_quantile(1.0 - options.consistency_alpha, dof as f64, None);
                 if chi_square > limit {
-                    this.warnings
+                    self.warnings
                         .push(UncertaintyWarning::ResidualLargeAgainstSigma {
                             stated_sigma_m: stated,
                             estimated_sigma_m: est,
@@ -559,15 +601,18 @@ impl FrameUncertainty {
                     ),
                 });
             }
-        };
-        this.sigma_m = sigma_m;
-        this.sigma_source = sigma_source;
-        let inverse = cholesky_inverse(&this.information, "information matrix of the fit")?;
-        this.parameter_covariance = inverse * (sigma_m * sigma_m);
-        let rot_cov = this.rotation_covariance();
-        this.rotation_95_rad = radius_bound(&rot_cov, this.bound_dof());
-        this.observe(&fitted, from_points, &source_centroid, options.weak_ratio);
-        Ok(this)
+        })
+    }
+
+    /// The information matrix `N = sum B(q)^T B(q)` over the fitted points (k x k).
+    fn information_matrix(&self, fitted: &[Vector3<f64>]) -> DMatrix<f64> {
+        let k = self.information.nrows();
+        let mut information = DMatrix::zeros(k, k);
+        for q in fitted {
+            let b = self.position_jacobian(q);
+            information += b.transpose() * &b;
+        }
+        information
     }
 
     /// Degrees of freedom of the sigma used: `None` when it is the stated one.
