@@ -258,26 +258,57 @@ pub fn scan(text: &str) -> Result<Scan, ScanError> {
             continue;
         }
         let at = c.pos();
-        if c.starts_with(b"<!--") {
-            if !c.skip_past(b"-->") {
+        if c.skip_markup(at)? {
+            continue;
+        }
+        if c.starts_with(b"</") {
+            c.end_tag(at, &mut stack)?;
+        } else {
+            c.start_tag(at, &mut stack, &mut out)?;
+        }
+    }
+    if let Some((open, at)) = stack.pop() {
+        return Err(fail(at, format!("element <{open}> is never closed")));
+    }
+    Ok(out)
+}
+
+/// An attribute of a start tag: its name, its value and where its name begins.
+type Attribute = (String, String, Position);
+
+/// The value of the attribute `key` (empty when absent).
+fn attribute(attrs: &[Attribute], key: &str) -> String {
+    attrs
+        .iter()
+        .find(|(k, _, _)| k == key)
+        .map(|(_, v, _)| v.clone())
+        .unwrap_or_default()
+}
+
+impl Cursor<'_> {
+    /// Skips a comment, CDATA section, processing instruction or declaration (`<!DOCTYPE`,
+    /// past an internal subset in `[...]`) starting at the cursor; `Ok(false)` when none
+    /// starts here, an error at `at` when it is not closed.
+    fn skip_markup(&mut self, at: Position) -> Result<bool, ScanError> {
+        if self.starts_with(b"<!--") {
+            if !self.skip_past(b"-->") {
                 return Err(fail(at, "comment is not closed (missing '-->')"));
             }
-        } else if c.starts_with(b"<![CDATA[") {
-            if !c.skip_past(b"]]>") {
+        } else if self.starts_with(b"<![CDATA[") {
+            if !self.skip_past(b"]]>") {
                 return Err(fail(at, "CDATA section is not closed (missing ']]>')"));
             }
-        } else if c.starts_with(b"<?") {
-            if !c.skip_past(b"?>") {
+        } else if self.starts_with(b"<?") {
+            if !self.skip_past(b"?>") {
                 return Err(fail(
                     at,
                     "processing instruction is not closed (missing '?>')",
                 ));
             }
-        } else if c.starts_with(b"<!") {
-            // DOCTYPE and friends: skip to the closing '>', past an internal subset in [...].
+        } else if self.starts_with(b"<!") {
             let mut bracket = false;
             let mut closed = false;
-            while let Some(b) = c.bump() {
+            while let Some(b) = self.bump() {
                 match b {
                     b'[' => bracket = true,
                     b']' => bracket = false,
@@ -291,189 +322,225 @@ pub fn scan(text: &str) -> Result<Scan, ScanError> {
             if !closed {
                 return Err(fail(at, "declaration is not closed (missing '>')"));
             }
-        } else if c.starts_with(b"</") {
-            c.skip(2);
-            let name = c.name();
-            c.skip_ws();
-            if c.peek() != Some(b'>') {
-                return Err(fail(at, format!("end tag </{name}> is not closed")));
-            }
-            c.bump();
-            match stack.pop() {
-                Some((open, _)) if open == name => {}
-                Some((open, open_at)) => {
-                    return Err(fail(
-                        at,
-                        format!(
-                            "end tag </{name}> does not close <{open}> (opened at line {}, column {})",
-                            open_at.line, open_at.column
-                        ),
-                    ));
-                }
-                None => {
-                    return Err(fail(at, format!("end tag </{name}> without a start tag")));
-                }
-            }
         } else {
-            c.bump();
-            let name = c.name();
-            if name.is_empty() {
-                return Err(fail(at, "'<' not followed by an element name"));
+            return Ok(false);
+        }
+        Ok(true)
+    }
+
+    /// Reads an end tag `</name>` at the cursor and closes the open element it names; an
+    /// error when it is not closed, closes another element or nothing is open.
+    fn end_tag(
+        &mut self,
+        at: Position,
+        stack: &mut Vec<(String, Position)>,
+    ) -> Result<(), ScanError> {
+        self.skip(2);
+        let name = self.name();
+        self.skip_ws();
+        if self.peek() != Some(b'>') {
+            return Err(fail(at, format!("end tag </{name}> is not closed")));
+        }
+        self.bump();
+        match stack.pop() {
+            Some((open, _)) if open == name => Ok(()),
+            Some((open, open_at)) => Err(fail(
+                at,
+                format!(
+                    "end tag </{name}> does not close <{open}> (opened at line {}, column {})",
+                    open_at.line, open_at.column
+                ),
+            )),
+            None => Err(fail(at, format!("end tag </{name}> without a start tag"))),
+        }
+    }
+
+    /// Reads a start tag at the cursor: its attributes, the depth limit, the numbers of a
+    /// `<link>` or `<joint>` element's children, what [`record_element`] records, and the
+    /// element opened unless it closes itself.
+    fn start_tag(
+        &mut self,
+        at: Position,
+        stack: &mut Vec<(String, Position)>,
+        out: &mut Scan,
+    ) -> Result<(), ScanError> {
+        self.bump();
+        let name = self.name();
+        if name.is_empty() {
+            return Err(fail(at, "'<' not followed by an element name"));
+        }
+        let (attrs, self_closing) = self.attributes(at, &name)?;
+        let depth = stack.len() + 1;
+        if depth > MAX_XML_DEPTH {
+            return Err(fail(
+                at,
+                format!("elements are nested more than {MAX_XML_DEPTH} levels deep"),
+            ));
+        }
+        let in_robot_element = stack.first().is_some_and(|(n, _)| n == "robot")
+            && stack
+                .get(1)
+                .is_some_and(|(n, _)| n == "link" || n == "joint");
+        if in_robot_element {
+            for (key, value, attr_at) in &attrs {
+                check_number_attribute(&name, key, value, *attr_at)?;
             }
-            let mut attrs: Vec<(String, String, Position)> = Vec::new();
-            let self_closing = loop {
-                c.skip_ws();
-                match c.peek() {
-                    None => return Err(fail(at, format!("start tag <{name}> is not closed"))),
-                    Some(b'>') => {
-                        c.bump();
-                        break false;
-                    }
-                    Some(b'/') => {
-                        c.bump();
-                        if c.peek() != Some(b'>') {
-                            return Err(fail(
-                                c.pos(),
-                                format!("expected '>' after '/' in <{name}>"),
-                            ));
-                        }
-                        c.bump();
-                        break true;
-                    }
-                    Some(_) => {
-                        let attr_at = c.pos();
-                        let key = c.name();
-                        if key.is_empty() {
-                            return Err(fail(attr_at, format!("unexpected character in <{name}>")));
-                        }
-                        c.skip_ws();
-                        if c.peek() != Some(b'=') {
-                            return Err(fail(
-                                attr_at,
-                                format!("attribute '{key}' of <{name}> has no value"),
-                            ));
-                        }
-                        c.bump();
-                        c.skip_ws();
-                        let quote = match c.peek() {
-                            Some(q @ (b'"' | b'\'')) => q,
-                            _ => {
-                                return Err(fail(
-                                    attr_at,
-                                    format!("attribute '{key}' of <{name}> is not quoted"),
-                                ));
-                            }
-                        };
-                        c.bump();
-                        let vstart = c.i;
-                        while c.peek().is_some_and(|b| b != quote) {
-                            c.bump();
-                        }
-                        if c.peek().is_none() {
-                            return Err(fail(
-                                attr_at,
-                                format!("value of attribute '{key}' of <{name}> is not closed"),
-                            ));
-                        }
-                        let value = String::from_utf8_lossy(&c.bytes[vstart..c.i]).into_owned();
-                        c.bump();
-                        attrs.push((key, value, attr_at));
-                    }
+        }
+        record_element(stack, &name, &attrs, at, out)?;
+        if !self_closing {
+            stack.push((name, at));
+        }
+        Ok(())
+    }
+
+    /// The attributes of the start tag `<name` up to its `>` or `/>`, and whether it closes
+    /// itself; an error for an unclosed tag, an attribute without a value, an unquoted or
+    /// unclosed value.
+    fn attributes(
+        &mut self,
+        at: Position,
+        name: &str,
+    ) -> Result<(Vec<Attribute>, bool), ScanError> {
+        let mut attrs: Vec<Attribute> = Vec::new();
+        loop {
+            self.skip_ws();
+            match self.peek() {
+                None => return Err(fail(at, format!("start tag <{name}> is not closed"))),
+                Some(b'>') => {
+                    self.bump();
+                    return Ok((attrs, false));
                 }
-            };
-            let attr = |k: &str| {
-                attrs
-                    .iter()
-                    .find(|(key, _, _)| key == k)
-                    .map(|(_, v, _)| v.clone())
-                    .unwrap_or_default()
-            };
-            let depth = stack.len() + 1;
-            if depth > MAX_XML_DEPTH {
-                return Err(fail(
-                    at,
-                    format!("elements are nested more than {MAX_XML_DEPTH} levels deep"),
-                ));
-            }
-            let parent = stack.last().map(|(n, _)| n.as_str());
-            let in_robot_element = stack.first().is_some_and(|(n, _)| n == "robot")
-                && stack
-                    .get(1)
-                    .is_some_and(|(n, _)| n == "link" || n == "joint");
-            if in_robot_element {
-                for (key, value, attr_at) in &attrs {
-                    check_number_attribute(&name, key, value, *attr_at)?;
-                }
-            }
-            match (depth, parent, name.as_str()) {
-                (2, Some("robot"), "link") => {
-                    let link_name = attr("name");
-                    if let Some(first) = out.links.iter().find(|l| l.name == link_name) {
+                Some(b'/') => {
+                    self.bump();
+                    if self.peek() != Some(b'>') {
                         return Err(fail(
-                            at,
-                            format!(
-                                "link '{link_name}' is defined twice (first at line {}, column {})",
-                                first.at.line, first.at.column
-                            ),
+                            self.pos(),
+                            format!("expected '>' after '/' in <{name}>"),
                         ));
                     }
-                    out.links.push(ScannedLink {
-                        name: link_name,
-                        at,
-                    });
+                    self.bump();
+                    return Ok((attrs, true));
                 }
-                (2, Some("robot"), "joint") => {
-                    let joint_name = attr("name");
-                    let kind = attr("type");
-                    const TYPES: [&str; 6] = [
-                        "revolute",
-                        "continuous",
-                        "prismatic",
-                        "fixed",
-                        "floating",
-                        "planar",
-                    ];
-                    if !TYPES.contains(&kind.as_str()) {
-                        return Err(fail(
-                            at,
-                            format!(
-                                "joint '{joint_name}' has type '{kind}' (expected one of: {})",
-                                TYPES.join(", ")
-                            ),
-                        ));
-                    }
-                    if let Some(first) = out.joints.iter().find(|j| j.name == joint_name) {
-                        return Err(fail(
-                            at,
-                            format!(
-                                "joint '{joint_name}' is defined twice (first at line {}, column {})",
-                                first.at.line, first.at.column
-                            ),
-                        ));
-                    }
-                    out.joints.push(ScannedJoint {
-                        name: joint_name,
-                        kind: attr("type"),
-                        at,
-                        has_limit: false,
-                    });
-                }
-                (3, Some("joint"), "limit") if stack.first().is_some_and(|(n, _)| n == "robot") => {
-                    if let Some(j) = out.joints.last_mut() {
-                        j.has_limit = true;
-                    }
-                }
-                _ => {}
-            }
-            if !self_closing {
-                stack.push((name, at));
+                Some(_) => attrs.push(self.attribute(name)?),
             }
         }
     }
-    if let Some((open, at)) = stack.pop() {
-        return Err(fail(at, format!("element <{open}> is never closed")));
+
+    /// One `key="value"` (or single-quoted) attribute of `<name>` at the cursor.
+    fn attribute(&mut self, name: &str) -> Result<Attribute, ScanError> {
+        let attr_at = self.pos();
+        let key = self.name();
+        if key.is_empty() {
+            return Err(fail(attr_at, format!("unexpected character in <{name}>")));
+        }
+        self.skip_ws();
+        if self.peek() != Some(b'=') {
+            return Err(fail(
+                attr_at,
+                format!("attribute '{key}' of <{name}> has no value"),
+            ));
+        }
+        self.bump();
+        self.skip_ws();
+        let quote = match self.peek() {
+            Some(q @ (b'"' | b'\'')) => q,
+            _ => {
+                return Err(fail(
+                    attr_at,
+                    format!("attribute '{key}' of <{name}> is not quoted"),
+                ));
+            }
+        };
+        self.bump();
+        let vstart = self.i;
+        while self.peek().is_some_and(|b| b != quote) {
+            self.bump();
+        }
+        if self.peek().is_none() {
+            return Err(fail(
+                attr_at,
+                format!("value of attribute '{key}' of <{name}> is not closed"),
+            ));
+        }
+        let value = String::from_utf8_lossy(&self.bytes[vstart..self.i]).into_owned();
+        self.bump();
+        Ok((key, value, attr_at))
     }
-    Ok(out)
+}
+
+/// Records a `<link>` or `<joint>` directly under `<robot>` (a name defined twice and an
+/// unknown joint type are errors) and a joint's `<limit>` child, for the element `name`
+/// opened at `at` below the open elements `stack`.
+fn record_element(
+    stack: &[(String, Position)],
+    name: &str,
+    attrs: &[Attribute],
+    at: Position,
+    out: &mut Scan,
+) -> Result<(), ScanError> {
+    let depth = stack.len() + 1;
+    let parent = stack.last().map(|(n, _)| n.as_str());
+    match (depth, parent, name) {
+        (2, Some("robot"), "link") => {
+            let link_name = attribute(attrs, "name");
+            if let Some(first) = out.links.iter().find(|l| l.name == link_name) {
+                return Err(fail(
+                    at,
+                    format!(
+                        "link '{link_name}' is defined twice (first at line {}, column {})",
+                        first.at.line, first.at.column
+                    ),
+                ));
+            }
+            out.links.push(ScannedLink {
+                name: link_name,
+                at,
+            });
+        }
+        (2, Some("robot"), "joint") => {
+            let joint_name = attribute(attrs, "name");
+            let kind = attribute(attrs, "type");
+            const TYPES: [&str; 6] = [
+                "revolute",
+                "continuous",
+                "prismatic",
+                "fixed",
+                "floating",
+                "planar",
+            ];
+            if !TYPES.contains(&kind.as_str()) {
+                return Err(fail(
+                    at,
+                    format!(
+                        "joint '{joint_name}' has type '{kind}' (expected one of: {})",
+                        TYPES.join(", ")
+                    ),
+                ));
+            }
+            if let Some(first) = out.joints.iter().find(|j| j.name == joint_name) {
+                return Err(fail(
+                    at,
+                    format!(
+                        "joint '{joint_name}' is defined twice (first at line {}, column {})",
+                        first.at.line, first.at.column
+                    ),
+                ));
+            }
+            out.joints.push(ScannedJoint {
+                name: joint_name,
+                kind,
+                at,
+                has_limit: false,
+            });
+        }
+        (3, Some("joint"), "limit") if stack.first().is_some_and(|(n, _)| n == "robot") => {
+            if let Some(j) = out.joints.last_mut() {
+                j.has_limit = true;
+            }
+        }
+        _ => {}
+    }
+    Ok(())
 }
 
 #[cfg(test)]
