@@ -173,22 +173,7 @@ pub fn regenerate_best_branch_with<R: StepRule + Sync + ?Sized>(
         }
         regens.push(regen);
     }
-    let first =
-        path.waypoints
-            .first()
-            .map(|w| w.pose)
-            .ok_or_else(|| crate::PathError::EmptyPath {
-                source_name: "path".into(),
-            })?;
-    let starts = distinct_solutions(robot, &first, params, 200, 0xb4a2c4)?;
-    if starts.is_empty() && regens.is_empty() {
-        let mut solver = branch_solver(robot, params)?;
-        let best = solver.attempt(&first, None)?;
-        return Err(crate::PathError::NoStartConfiguration {
-            position_error_m: best.position_error_m,
-            rotation_error_rad: best.rotation_error_rad,
-        });
-    }
+    let starts = branch_starts(robot, path, params, regens.is_empty())?;
     // Phase 1: every branch is followed up to its first infeasible segment. A branch that
     // gets to the end is feasible, and a feasible branch ranks above every infeasible one
     // (`best_candidate`), so when one exists the stopped branches can never be chosen and
@@ -240,6 +225,33 @@ pub fn regenerate_best_branch_with<R: StepRule + Sync + ?Sized>(
         candidates,
         searched: true,
     })
+}
+
+/// The distinct IK branches of the first waypoint of `path` (seeded restarts); when there are
+/// none and no start was given (`no_given`), an error with the best attempt's errors.
+fn branch_starts(
+    robot: &Robot,
+    path: &Path,
+    params: &Params,
+    no_given: bool,
+) -> Result<Vec<Vec<f64>>> {
+    let first =
+        path.waypoints
+            .first()
+            .map(|w| w.pose)
+            .ok_or_else(|| crate::PathError::EmptyPath {
+                source_name: "path".into(),
+            })?;
+    let starts = distinct_solutions(robot, &first, params, 200, 0xb4a2c4)?;
+    if starts.is_empty() && no_given {
+        let mut solver = branch_solver(robot, params)?;
+        let best = solver.attempt(&first, None)?;
+        return Err(crate::PathError::NoStartConfiguration {
+            position_error_m: best.position_error_m,
+            rotation_error_rad: best.rotation_error_rad,
+        });
+    }
+    Ok(starts)
 }
 
 /// The candidates, the best regeneration and the branches stopped short.

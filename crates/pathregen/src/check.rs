@@ -707,25 +707,37 @@ pub(crate) fn follow<R: StepRule + ?Sized>(
         }
     }
 
-    Ok((
+    let regen = rec.into_regeneration(robot, (path, start), params, rule.name());
+    Ok((regen, stopped))
+}
+
+impl Recorder {
+    /// The regeneration these records make of `path` followed from `start` by `robot` with
+    /// the rule named `rule`.
+    fn into_regeneration(
+        self,
+        robot: &Robot,
+        (path, start): (&Path, &[f64]),
+        params: &Params,
+        rule: &str,
+    ) -> Regeneration {
         Regeneration {
             n_joints: robot.n_joints(),
-            samples: rec.samples,
-            joints: rec.joints,
-            waypoint_samples: rec.waypoint_samples,
+            samples: self.samples,
+            joints: self.joints,
+            waypoint_samples: self.waypoint_samples,
             start_joints: start.to_vec(),
             path: path.clone(),
             params: params.clone(),
-            rule: rule.name().to_string(),
+            rule: rule.to_string(),
             revolute: robot
                 .joints()
                 .iter()
                 .map(|j| j.kind == robocal_kinematics::JointKind::Revolute)
                 .collect(),
             velocity_limits: robot.limits().map(|l| l.velocity).collect(),
-        },
-        stopped,
-    ))
+        }
+    }
 }
 
 /// The samples of the linear move into waypoint `j`: one warm-started tracking solve each.

@@ -198,29 +198,7 @@ pub fn tune(
     params: &Params,
     config: &TuneConfig,
 ) -> Result<TuneResult> {
-    if config.samples < 10 {
-        return Err(PathError::InvalidParameter {
-            name: "samples",
-            reason: format!("need at least 10 workspace samples, got {}", config.samples),
-        });
-    }
-    if !(config.percentile > 0.0 && config.percentile < 1.0) {
-        return Err(PathError::InvalidParameter {
-            name: "percentile",
-            reason: format!("must lie in (0, 1), got {}", config.percentile),
-        });
-    }
-    if config.mu0_candidates.is_empty()
-        || config
-            .mu0_candidates
-            .iter()
-            .any(|m| m.is_nan() || *m <= 0.0)
-    {
-        return Err(PathError::InvalidParameter {
-            name: "mu0_candidates",
-            reason: "need at least one positive candidate".into(),
-        });
-    }
+    check_config(config)?;
     let (ws, worst) = workspace_w(robot, config.samples, config.rng_seed)?;
     let w0 = quantile(&ws, config.percentile);
     if w0.is_nan() || w0 <= 0.0 {
@@ -250,6 +228,56 @@ pub fn tune(
             )
         }
     };
+    let tradeoff = tradeoff_rows(robot, (&probe_path, &probe_start), params, w0, config)?;
+    let (mu0, ok) = choose_mu0(&tradeoff, params, config);
+    Ok(TuneResult {
+        w0,
+        w_quantiles,
+        mu0,
+        mu0_meets_joint_step: ok,
+        tradeoff,
+        probe: probe_name,
+    })
+}
+
+/// Checks a tuning configuration: at least 10 samples, a percentile in `(0, 1)`, at least
+/// one candidate `mu0`, all positive.
+fn check_config(config: &TuneConfig) -> Result<()> {
+    if config.samples < 10 {
+        return Err(PathError::InvalidParameter {
+            name: "samples",
+            reason: format!("need at least 10 workspace samples, got {}", config.samples),
+        });
+    }
+    if !(config.percentile > 0.0 && config.percentile < 1.0) {
+        return Err(PathError::InvalidParameter {
+            name: "percentile",
+            reason: format!("must lie in (0, 1), got {}", config.percentile),
+        });
+    }
+    if config.mu0_candidates.is_empty()
+        || config
+            .mu0_candidates
+            .iter()
+            .any(|m| m.is_nan() || *m <= 0.0)
+    {
+        return Err(PathError::InvalidParameter {
+            name: "mu0_candidates",
+            reason: "need at least one positive candidate".into(),
+        });
+    }
+    Ok(())
+}
+
+/// The probe path followed once per candidate `mu0` with `W0 = w0`: the largest joint step,
+/// the deviations and the verdict of each.
+fn tradeoff_rows(
+    robot: &Robot,
+    (probe_path, probe_start): (&Path, &[f64]),
+    params: &Params,
+    w0: f64,
+    config: &TuneConfig,
+) -> Result<Vec<TradeoffRow>> {
     let mut tradeoff = Vec::new();
     for &mu0 in &config.mu0_candidates {
         let p = Params {
@@ -257,7 +285,7 @@ pub fn tune(
             mu0,
             ..params.clone()
         };
-        let regen = follow_path(robot, &probe_path, &probe_start, &p)?;
+        let regen = follow_path(robot, probe_path, probe_start, &p)?;
         let v = regen.verdict();
         tradeoff.push(TradeoffRow {
             mu0,
@@ -267,13 +295,18 @@ pub fn tune(
             feasible: v.feasible,
         });
     }
+    Ok(tradeoff)
+}
+
+/// The first (least damping) candidate whose largest joint step meets
+/// [`Params::max_joint_step_rad`], and `true`; when none does, the one with the smallest
+/// joint step (the first of equals), and `false`.
+fn choose_mu0(tradeoff: &[TradeoffRow], params: &Params, config: &TuneConfig) -> (f64, bool) {
     let meets = tradeoff
         .iter()
         .find(|r| r.max_joint_step_rad <= params.max_joint_step_rad);
-    let (mu0, ok) = match meets {
+    match meets {
         Some(r) => (r.mu0, true),
-        // No candidate meets the limit: the one with the smallest joint step (the first of
-        // equals, i.e. the least damping among them).
         None => (
             tradeoff
                 .iter()
@@ -281,13 +314,5 @@ pub fn tune(
                 .map_or(config.mu0_candidates[0], |r| r.mu0),
             false,
         ),
-    };
-    Ok(TuneResult {
-        w0,
-        w_quantiles,
-        mu0,
-        mu0_meets_joint_step: ok,
-        tradeoff,
-        probe: probe_name,
-    })
+    }
 }

@@ -305,6 +305,100 @@ pub fn approach_checks(reference: &Path, achieved: &Path, params: &Params) -> Ve
         .collect()
 }
 
+/// A wrist flip being grown: (first sample, last sample, the pair of samples with the largest
+/// turn).
+type FlipRun = (usize, usize, usize, usize);
+
+/// The sliding window of the wrist-flip check for one joint: monotone queues of the samples
+/// that are candidates for `min(q - theta)` (`low`) and `max(q + theta)` (`high`) within the
+/// window, and the flip being grown.
+#[derive(Debug, Clone, Default)]
+struct FlipWindow {
+    low: std::collections::VecDeque<usize>,
+    high: std::collections::VecDeque<usize>,
+    open: Option<FlipRun>,
+}
+
+impl FlipWindow {
+    /// Drops the samples before `window_start` and adds sample `k`; returns
+    /// `(q_k - theta_k, q_k + theta_k)`.
+    fn slide(
+        &mut self,
+        k: usize,
+        window_start: usize,
+        q: &impl Fn(usize) -> f64,
+        theta: &[f64],
+    ) -> (f64, f64) {
+        let (lo, hi) = (&mut self.low, &mut self.high);
+        while lo.front().is_some_and(|&j| j < window_start) {
+            lo.pop_front();
+        }
+        while hi.front().is_some_and(|&j| j < window_start) {
+            hi.pop_front();
+        }
+        let u = q(k) - theta[k];
+        let v = q(k) + theta[k];
+        while lo.back().is_some_and(|&j| q(j) - theta[j] >= u) {
+            lo.pop_back();
+        }
+        lo.push_back(k);
+        while hi.back().is_some_and(|&j| q(j) + theta[j] <= v) {
+            hi.pop_back();
+        }
+        hi.push_back(k);
+        (u, v)
+    }
+
+    /// Where the turn beyond the tool's rotation within the window exceeds `limit`, extends
+    /// the open flip (a partner within it or a gap of at most `REGION_GAP` samples) or opens
+    /// a new one; returns the flip this closes.
+    fn grow(
+        &mut self,
+        k: usize,
+        (u, v): (f64, f64),
+        q: &impl Fn(usize) -> f64,
+        theta: &[f64],
+        limit: f64,
+    ) -> Option<FlipRun> {
+        let (a, b) = (self.low[0], self.high[0]);
+        let up = u - (q(a) - theta[a]);
+        let down = (q(b) + theta[b]) - v;
+        let (excess, partner) = if up >= down { (up, a) } else { (down, b) };
+        if excess > limit {
+            let mut closed = None;
+            self.open = match self.open {
+                Some((s, e, pa, pb)) if partner <= e || k - e <= REGION_GAP => {
+                    let best = (q(pb) - q(pa)).abs();
+                    let (pa, pb) = if (q(k) - q(partner)).abs() > best {
+                        (partner, k)
+                    } else {
+                        (pa, pb)
+                    };
+                    Some((s.min(partner), k, pa, pb))
+                }
+                other => {
+                    closed = other;
+                    Some((partner, k, partner, k))
+                }
+            };
+            closed
+        } else {
+            None
+        }
+    }
+}
+
+/// What [`Regeneration::verdict`] sums over the samples: the segment verdicts and the
+/// path's largest deviations and joint step.
+struct SegmentTotals {
+    segments: Vec<SegmentVerdict>,
+    max_position_deviation_m: f64,
+    max_rotation_deviation_rad: f64,
+    max_joint_step_rad: f64,
+    /// No sample deviates by more than allowed.
+    within: bool,
+}
+
 impl Regeneration {
     /// The verdict of this regeneration.
     pub fn verdict(&self) -> Verdict {
@@ -315,6 +409,50 @@ impl Regeneration {
             .enumerate()
             .map(|(k, s)| sample_reasons(s, params, k == 0))
             .collect();
+        let totals = self.segment_totals(&reasons);
+        let mut segments = totals.segments;
+        let wrist_flips = self.wrist_flips();
+        for f in &wrist_flips {
+            for seg in &mut segments[f.segments[0].max(1) - 1..f.segments[1]] {
+                if !seg.reasons.contains(&Reason::WristFlip) {
+                    seg.reasons.push(Reason::WristFlip);
+                }
+            }
+        }
+        let joint_speed = self.joint_speed();
+        for e in &joint_speed {
+            let seg = &mut segments[e.segment - 1];
+            if !seg.reasons.contains(&Reason::JointSpeed) {
+                seg.reasons.push(Reason::JointSpeed);
+            }
+        }
+        for seg in &mut segments {
+            seg.reasons.sort();
+            seg.feasible = seg.reasons.is_empty();
+        }
+        let waypoints = self.waypoint_verdicts(&reasons);
+        let singular_regions = self.singular_regions();
+        let approach_segments = approach_checks(&self.path, &self.regenerated_path(), params);
+        let feasible = waypoints.iter().all(|w| w.feasible) && segments.iter().all(|s| s.feasible);
+        Verdict {
+            feasible,
+            within_max_deviation: totals.within,
+            max_position_deviation_m: totals.max_position_deviation_m,
+            max_rotation_deviation_rad: totals.max_rotation_deviation_rad,
+            max_joint_step_rad: totals.max_joint_step_rad,
+            min_manipulability: self.min_manipulability(),
+            segments,
+            waypoints,
+            singular_regions,
+            approach_segments,
+            wrist_flips,
+            joint_speed,
+        }
+    }
+
+    /// The per-segment verdicts from the samples and their `reasons` (before wrist flips and
+    /// joint speed are added), and the largest deviations and joint step over the path.
+    fn segment_totals(&self, reasons: &[Vec<Reason>]) -> SegmentTotals {
         let mut segments: Vec<SegmentVerdict> = (1..self.path.len())
             .map(|j| SegmentVerdict {
                 from: j - 1,
@@ -333,7 +471,7 @@ impl Regeneration {
         let mut max_r: f64 = 0.0;
         let mut max_step: f64 = 0.0;
         let mut within = true;
-        for (k, (s, r)) in self.samples.iter().zip(&reasons).enumerate() {
+        for (k, (s, r)) in self.samples.iter().zip(reasons).enumerate() {
             max_p = max_p.max(s.position_deviation_m);
             max_r = max_r.max(s.rotation_deviation_rad);
             if k > 0 && !s.joint_move {
@@ -358,27 +496,18 @@ impl Regeneration {
                 }
             }
         }
-        let wrist_flips = self.wrist_flips();
-        for f in &wrist_flips {
-            for seg in &mut segments[f.segments[0].max(1) - 1..f.segments[1]] {
-                if !seg.reasons.contains(&Reason::WristFlip) {
-                    seg.reasons.push(Reason::WristFlip);
-                }
-            }
+        SegmentTotals {
+            segments,
+            max_position_deviation_m: max_p,
+            max_rotation_deviation_rad: max_r,
+            max_joint_step_rad: max_step,
+            within,
         }
-        let joint_speed = self.joint_speed();
-        for e in &joint_speed {
-            let seg = &mut segments[e.segment - 1];
-            if !seg.reasons.contains(&Reason::JointSpeed) {
-                seg.reasons.push(Reason::JointSpeed);
-            }
-        }
-        for seg in &mut segments {
-            seg.reasons.sort();
-            seg.feasible = seg.reasons.is_empty();
-        }
-        let waypoints: Vec<WaypointVerdict> = self
-            .waypoint_samples
+    }
+
+    /// The verdict of every waypoint: its sample's deviations, `reasons`, `W` and joints.
+    fn waypoint_verdicts(&self, reasons: &[Vec<Reason>]) -> Vec<WaypointVerdict> {
+        self.waypoint_samples
             .iter()
             .enumerate()
             .map(|(index, &k)| {
@@ -396,20 +525,23 @@ impl Regeneration {
                     extrapolated: None,
                 }
             })
-            .collect();
-        // Runs of W < W0, with gaps of fewer than REGION_GAP samples bridged (a damped path
-        // near a singularity dips in and out of W0 from sample to sample).
+            .collect()
+    }
+
+    /// The near-singular regions: runs of samples with `W < W0`, gaps of fewer than
+    /// `REGION_GAP` samples bridged (a damped path near a singularity dips in and out of `W0`
+    /// from sample to sample), each with its extent and worst values.
+    fn singular_regions(&self) -> Vec<SingularRegion> {
         let mut runs: Vec<[usize; 2]> = Vec::new();
         for (k, s) in self.samples.iter().enumerate() {
-            if s.manipulability < params.w0 {
+            if s.manipulability < self.params.w0 {
                 match runs.last_mut() {
                     Some(last) if k - last[1] <= REGION_GAP => last[1] = k,
                     _ => runs.push([k, k]),
                 }
             }
         }
-        let singular_regions: Vec<SingularRegion> = runs
-            .into_iter()
+        runs.into_iter()
             .map(|[a, b]| {
                 let run = &self.samples[a..=b];
                 SingularRegion {
@@ -430,23 +562,7 @@ impl Regeneration {
                     samples: [a, b],
                 }
             })
-            .collect();
-        let approach_segments = approach_checks(&self.path, &self.regenerated_path(), params);
-        let feasible = waypoints.iter().all(|w| w.feasible) && segments.iter().all(|s| s.feasible);
-        Verdict {
-            feasible,
-            within_max_deviation: within,
-            max_position_deviation_m: max_p,
-            max_rotation_deviation_rad: max_r,
-            max_joint_step_rad: max_step,
-            min_manipulability: self.min_manipulability(),
-            segments,
-            waypoints,
-            singular_regions,
-            approach_segments,
-            wrist_flips,
-            joint_speed,
-        }
+            .collect()
     }
 
     /// Whether sample `k` lies on a linear move (segment `j > 0` moving linearly into `j`).
@@ -470,42 +586,17 @@ impl Regeneration {
         if n < 2 {
             return Vec::new();
         }
-        // The accumulated rotation angle of the desired orientation.
-        let mut theta = vec![0.0; n];
-        for k in 1..n {
-            theta[k] = theta[k - 1]
-                + self.samples[k - 1]
-                    .desired
-                    .rotation
-                    .angle_to(&self.samples[k].desired.rotation);
-        }
+        let theta = self.accumulated_rotation();
         let q = |k: usize, i: usize| self.joints[k * nj + i];
-        // Per joint: candidates for min(q - theta) and max(q + theta) over the window.
-        let mut low: Vec<std::collections::VecDeque<usize>> = vec![Default::default(); nj];
-        let mut high: Vec<std::collections::VecDeque<usize>> = vec![Default::default(); nj];
+        let mut windows: Vec<FlipWindow> = vec![FlipWindow::default(); nj];
         let mut window_start = 0;
-        // Per joint, the flip being grown: (first sample, last sample, best pair).
-        let mut open: Vec<Option<(usize, usize, usize, usize)>> = vec![None; nj];
         let mut flips = Vec::new();
-        let close = |joint: usize, (a, b, pa, pb): (usize, usize, usize, usize)| WristFlip {
-            joint,
-            start_m: self.samples[a].path_length_m,
-            end_m: self.samples[b].path_length_m,
-            turn_rad: q(pb, joint) - q(pa, joint),
-            tool_rotation_rad: theta[pb] - theta[pa],
-            segments: [
-                self.samples[a]
-                    .segment
-                    .max(self.samples[(a + 1).min(b)].segment),
-                self.samples[b].segment,
-            ],
-            samples: [a, b],
-        };
         for k in 0..n {
             if k == 0 || !self.on_linear_move(k) {
                 // A joint move (or the start) begins a new stretch at this sample.
-                for d in low.iter_mut().chain(high.iter_mut()) {
-                    d.clear();
+                for w in &mut windows {
+                    w.low.clear();
+                    w.high.clear();
                 }
                 window_start = k;
             }
@@ -514,59 +605,61 @@ impl Regeneration {
             {
                 window_start += 1;
             }
-            for i in 0..nj {
-                let (lo, hi) = (&mut low[i], &mut high[i]);
-                while lo.front().is_some_and(|&j| j < window_start) {
-                    lo.pop_front();
-                }
-                while hi.front().is_some_and(|&j| j < window_start) {
-                    hi.pop_front();
-                }
-                let u = q(k, i) - theta[k];
-                let v = q(k, i) + theta[k];
-                while lo.back().is_some_and(|&j| q(j, i) - theta[j] >= u) {
-                    lo.pop_back();
-                }
-                lo.push_back(k);
-                while hi.back().is_some_and(|&j| q(j, i) + theta[j] <= v) {
-                    hi.pop_back();
-                }
-                hi.push_back(k);
+            for (i, window) in windows.iter_mut().enumerate() {
+                let qi = |j: usize| q(j, i);
+                let (u, v) = window.slide(k, window_start, &qi, &theta);
                 if !self.revolute.get(i).copied().unwrap_or(true) {
                     continue;
                 }
-                let (a, b) = (lo[0], hi[0]);
-                let up = u - (q(a, i) - theta[a]);
-                let down = (q(b, i) + theta[b]) - v;
-                let (excess, partner) = if up >= down { (up, a) } else { (down, b) };
-                if excess > params.wrist_flip_angle_rad {
-                    open[i] = match open[i] {
-                        Some((s, e, pa, pb)) if partner <= e || k - e <= REGION_GAP => {
-                            let best = (q(pb, i) - q(pa, i)).abs();
-                            let (pa, pb) = if (q(k, i) - q(partner, i)).abs() > best {
-                                (partner, k)
-                            } else {
-                                (pa, pb)
-                            };
-                            Some((s.min(partner), k, pa, pb))
-                        }
-                        other => {
-                            if let Some(done) = other {
-                                flips.push(close(i, done));
-                            }
-                            Some((partner, k, partner, k))
-                        }
-                    };
+                if let Some(done) = window.grow(k, (u, v), &qi, &theta, params.wrist_flip_angle_rad)
+                {
+                    flips.push(self.wrist_flip(i, done, &theta));
                 }
             }
         }
-        for (i, o) in open.into_iter().enumerate() {
-            if let Some(done) = o {
-                flips.push(close(i, done));
+        for (i, w) in windows.into_iter().enumerate() {
+            if let Some(done) = w.open {
+                flips.push(self.wrist_flip(i, done, &theta));
             }
         }
         flips.sort_by(|x, y| x.samples.cmp(&y.samples).then(x.joint.cmp(&y.joint)));
         flips
+    }
+
+    /// `theta_k`, the accumulated rotation angle of the desired orientation up to sample `k`
+    /// (`theta_0 = 0`).
+    fn accumulated_rotation(&self) -> Vec<f64> {
+        let n = self.samples.len();
+        let mut theta = vec![0.0; n];
+        for k in 1..n {
+            theta[k] = theta[k - 1]
+                + self.samples[k - 1]
+                    .desired
+                    .rotation
+                    .angle_to(&self.samples[k].desired.rotation);
+        }
+        theta
+    }
+
+    /// The wrist flip of `joint` over the run `(first, last, pa, pb)` of samples, its turn
+    /// measured between the pair `pa`, `pb`.
+    fn wrist_flip(&self, joint: usize, run: FlipRun, theta: &[f64]) -> WristFlip {
+        let (a, b, pa, pb) = run;
+        let q = |k: usize| self.joints[k * self.n_joints + joint];
+        WristFlip {
+            joint,
+            start_m: self.samples[a].path_length_m,
+            end_m: self.samples[b].path_length_m,
+            turn_rad: q(pb) - q(pa),
+            tool_rotation_rad: theta[pb] - theta[pa],
+            segments: [
+                self.samples[a]
+                    .segment
+                    .max(self.samples[(a + 1).min(b)].segment),
+                self.samples[b].segment,
+            ],
+            samples: [a, b],
+        }
     }
 
     /// The joint-speed excesses of this regeneration (see the module docs): per segment with

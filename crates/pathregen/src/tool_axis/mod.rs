@@ -76,9 +76,19 @@ use crate::branch::{FAR_MAX_JOINT_STEP, ik_config};
 use crate::check::{Regeneration, follow_path_with};
 use crate::error::{PathError, Result};
 use crate::params::Params;
-use crate::path::{MoveType, Path, Waypoint};
+use crate::path::{MoveType, Path};
 use crate::sampling::LinearMove;
 use crate::verdict::sample_reasons;
+
+mod dense;
+mod profile;
+
+#[cfg(test)]
+use dense::psi_at;
+use dense::{remap, rotated_path, segment_rotations};
+use profile::best_profile;
+#[cfg(test)]
+use profile::max_index_step;
 
 /// The most knots (waypoints plus intermediate points) a search uses.
 pub const MAX_TOOL_AXIS_KNOTS: usize = 2000;
@@ -453,46 +463,34 @@ pub fn search_tool_axis<R: StepRule + Sync + ?Sized>(
     axis.validate()?;
     // Exactly as programmed (every rotation counted): only then is nothing changed.
     let exact = programmed.verdict();
-    let programmed_plan = rotation_from_plan(&programmed);
+    let plan = rotation_from_plan(&programmed);
     measure_tool_axis_free(&mut programmed);
     let v = programmed.verdict();
     let path = programmed.path.clone();
-    let with_programmed = |mut r: ToolAxisRotation| {
-        r.programmed_feasible = v.feasible;
-        r.programmed_within_max_deviation = v.within_max_deviation;
-        if !r.rotated() {
-            set_rotation_from_plan(&mut r, &programmed_plan);
-        }
-        r
+    let as_programmed = AsProgrammed {
+        feasible: v.feasible,
+        within_max_deviation: v.within_max_deviation,
+        plan,
     };
     if exact.feasible && exact.within_max_deviation {
-        let rotation = with_programmed(ToolAxisRotation::unrotated(
+        let reason =
+            "feasible as programmed within the allowed deviation: not searched, no rotation";
+        let rotation = ToolAxisRotation::unrotated(
             &path,
             true,
             ToolAxisOutcome::FeasibleAsProgrammed,
-            "feasible as programmed within the allowed deviation: not searched, no rotation".into(),
+            reason.into(),
             *axis,
-        ));
-        return Ok(ToolAxisSearch {
-            chosen: programmed,
-            rotation,
-        });
+        );
+        return Ok(as_programmed.keep(programmed, rotation));
     }
     let params = programmed.params.clone();
     let knots = match knots_of(&path, &params, axis) {
         Ok(k) => k,
         Err(reason) => {
-            let rotation = with_programmed(ToolAxisRotation::unrotated(
-                &path,
-                true,
-                ToolAxisOutcome::TooLarge,
-                reason,
-                *axis,
-            ));
-            return Ok(ToolAxisSearch {
-                chosen: programmed,
-                rotation,
-            });
+            let rotation =
+                ToolAxisRotation::unrotated(&path, true, ToolAxisOutcome::TooLarge, reason, *axis);
+            return Ok(as_programmed.keep(programmed, rotation));
         }
     };
     let angles = candidate_angles(axis);
@@ -503,19 +501,11 @@ pub fn search_tool_axis<R: StepRule + Sync + ?Sized>(
     let dense = match rotated_path(&path, &knots, &psi, &params) {
         Ok(d) => d,
         Err(reason) => {
-            let mut rotation = with_programmed(ToolAxisRotation::unrotated(
-                &path,
-                true,
-                ToolAxisOutcome::TooLarge,
-                reason,
-                *axis,
-            ));
+            let mut rotation =
+                ToolAxisRotation::unrotated(&path, true, ToolAxisOutcome::TooLarge, reason, *axis);
             rotation.knots = knots.len();
             rotation.candidates = angles.len();
-            return Ok(ToolAxisSearch {
-                chosen: programmed,
-                rotation,
-            });
+            return Ok(as_programmed.keep(programmed, rotation));
         }
     };
     let followed = follow_path_with(robot, &dense.path, &start, &params, rule, &mut |_, _| {})?;
@@ -526,55 +516,93 @@ pub fn search_tool_axis<R: StepRule + Sync + ?Sized>(
     // programmed may pass only because a clamped joint turned the tool about its axis).
     let (rr, pr) = (rank(&rotated), rank(&programmed));
     let max = |e: &[f64]| e.iter().fold(0.0_f64, |a, b| a.max(*b));
-    let better = rr > pr || (rr == pr && max(&rotated_plan) < max(&programmed_plan));
-    let mut rotation = if better {
-        ToolAxisRotation {
-            free: true,
-            searched: true,
-            outcome: ToolAxisOutcome::Rotated,
-            reason: format!(
-                "not feasible as programmed; rotated about the tool axis ({} knots, {} candidate angles each, at most {:.3} deg/mm)",
-                knots.len(),
-                angles.len(),
-                axis.max_rate_rad_per_m.to_degrees() * 1e-3
-            ),
-            programmed_feasible: false,
-            programmed_within_max_deviation: false,
-            params: *axis,
-            knots: knots.len(),
-            candidates: angles.len(),
-            segments: segment_rotations(&path, &knots, &psi),
-            profile: knots
-                .iter()
-                .zip(&psi)
-                .map(|(k, &a)| ProfileKnot {
-                    path_length_m: k.arc_m,
-                    segment: k.segment,
-                    angle_rad: a,
-                })
-                .collect(),
-        }
+    let better = rr > pr || (rr == pr && max(&rotated_plan) < max(&as_programmed.plan));
+    if better {
+        let mut rotation = rotated_rotation(&path, &knots, &psi, angles.len(), axis);
+        set_rotation_from_plan(&mut rotation, &rotated_plan);
+        Ok(ToolAxisSearch {
+            chosen: rotated,
+            rotation: as_programmed.finish(rotation),
+        })
     } else {
-        let mut r = ToolAxisRotation::unrotated(
+        let mut rotation = ToolAxisRotation::unrotated(
             &path,
             true,
             ToolAxisOutcome::NoImprovement,
             "not feasible as programmed; the best rotation about the tool axis found was not better: kept as programmed".into(),
             *axis,
         );
-        r.searched = true;
-        r.knots = knots.len();
-        r.candidates = angles.len();
-        r
-    };
-    if better {
-        set_rotation_from_plan(&mut rotation, &rotated_plan);
+        rotation.searched = true;
+        rotation.knots = knots.len();
+        rotation.candidates = angles.len();
+        Ok(as_programmed.keep(programmed, rotation))
     }
-    rotation = with_programmed(rotation);
-    Ok(ToolAxisSearch {
-        chosen: if better { rotated } else { programmed },
-        rotation,
-    })
+}
+
+/// The verdict of the path as programmed, measured with the tool axis free, and its rotation
+/// from the plan per segment: what every rotation section of a search states.
+struct AsProgrammed {
+    feasible: bool,
+    within_max_deviation: bool,
+    plan: Vec<f64>,
+}
+
+impl AsProgrammed {
+    /// `rotation` with the programmed path's verdict, and its rotation from the plan where
+    /// the path was not rotated.
+    fn finish(&self, mut rotation: ToolAxisRotation) -> ToolAxisRotation {
+        rotation.programmed_feasible = self.feasible;
+        rotation.programmed_within_max_deviation = self.within_max_deviation;
+        if !rotation.rotated() {
+            set_rotation_from_plan(&mut rotation, &self.plan);
+        }
+        rotation
+    }
+
+    /// The search result that keeps the path as programmed, with `rotation` saying why.
+    fn keep(&self, programmed: Regeneration, rotation: ToolAxisRotation) -> ToolAxisSearch {
+        ToolAxisSearch {
+            chosen: programmed,
+            rotation: self.finish(rotation),
+        }
+    }
+}
+
+/// The rotation section of a path rotated by `psi` (one angle per knot, chosen among
+/// `candidates` angles each).
+fn rotated_rotation(
+    path: &Path,
+    knots: &[Knot],
+    psi: &[f64],
+    candidates: usize,
+    axis: &ToolAxisParams,
+) -> ToolAxisRotation {
+    ToolAxisRotation {
+        free: true,
+        searched: true,
+        outcome: ToolAxisOutcome::Rotated,
+        reason: format!(
+            "not feasible as programmed; rotated about the tool axis ({} knots, {} candidate angles each, at most {:.3} deg/mm)",
+            knots.len(),
+            candidates,
+            axis.max_rate_rad_per_m.to_degrees() * 1e-3
+        ),
+        programmed_feasible: false,
+        programmed_within_max_deviation: false,
+        params: *axis,
+        knots: knots.len(),
+        candidates,
+        segments: segment_rotations(path, knots, psi),
+        profile: knots
+            .iter()
+            .zip(psi)
+            .map(|(k, &a)| ProfileKnot {
+                path_length_m: k.arc_m,
+                segment: k.segment,
+                angle_rad: a,
+            })
+            .collect(),
+    }
 }
 
 /// A point of the path where a rotation is chosen.
@@ -802,297 +830,6 @@ fn score_nodes(
         .collect();
     progress.finish();
     columns.into_iter().collect()
-}
-
-fn joint_distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
-/// The largest index change allowed between a knot and the next, `step_m` apart.
-fn max_index_step(axis: &ToolAxisParams, step_m: f64) -> usize {
-    let r = (axis.max_rate_rad_per_m * step_m / axis.grid_step_rad + 1e-9).floor();
-    if r.is_finite() && r >= 0.0 {
-        r.min(1e6) as usize
-    } else {
-        0
-    }
-}
-
-/// The value of a profile prefix: `(bad, bottleneck, cost)`; see the module docs.
-#[derive(Debug, Clone, Copy)]
-struct Value {
-    bad: u32,
-    bottleneck: f64,
-    cost: u64,
-}
-
-impl Value {
-    fn better_than(&self, other: &Value) -> bool {
-        if self.bad != other.bad {
-            return self.bad < other.bad;
-        }
-        if self.bottleneck != other.bottleneck {
-            return self.bottleneck > other.bottleneck;
-        }
-        self.cost < other.cost
-    }
-}
-
-/// The dynamic programme over the knots: one candidate index per knot.
-fn best_profile(
-    knots: &[Knot],
-    nodes: &[Vec<Node>],
-    angles: &[f64],
-    axis: &ToolAxisParams,
-    params: &Params,
-) -> Vec<usize> {
-    let c = angles.len();
-    let h = c / 2;
-    let node_value = |i: usize, k: usize| -> (u32, f64) {
-        let n = &nodes[i][k];
-        if n.ok {
-            (0, n.score)
-        } else {
-            (1, f64::INFINITY)
-        }
-    };
-    let mut values: Vec<Value> = (0..c)
-        .map(|i| {
-            let (bad, score) = node_value(i, 0);
-            Value {
-                bad,
-                bottleneck: score,
-                cost: i.abs_diff(h) as u64,
-            }
-        })
-        .collect();
-    let mut pred: Vec<Vec<u32>> = Vec::with_capacity(knots.len());
-    pred.push(vec![0; c]);
-    for k in 1..knots.len() {
-        let r = max_index_step(axis, knots[k].step_m);
-        let max_joint = params.max_joint_step_rad * knots[k].samples as f64;
-        let mut next = Vec::with_capacity(c);
-        let mut back = vec![0u32; c];
-        for (i, slot) in back.iter_mut().enumerate() {
-            let (bad, score) = node_value(i, k);
-            let lo = i.saturating_sub(r);
-            let hi = (i + r).min(c - 1);
-            let mut best: Option<(Value, usize)> = None;
-            for p in lo..=hi {
-                let prev = &values[p];
-                let jump = !knots[k].joint_move
-                    && nodes[p][k - 1].ok
-                    && nodes[i][k].ok
-                    && joint_distance(&nodes[p][k - 1].q, &nodes[i][k].q) > max_joint;
-                let v = Value {
-                    bad: prev.bad + bad + u32::from(jump),
-                    bottleneck: prev.bottleneck.min(score),
-                    cost: prev.cost + (i.abs_diff(h) + i.abs_diff(p)) as u64,
-                };
-                if best.as_ref().is_none_or(|(b, _)| v.better_than(b)) {
-                    best = Some((v, p));
-                }
-            }
-            // lo..=hi always holds i itself.
-            let (v, p) = best.unwrap_or((
-                Value {
-                    bad: u32::MAX,
-                    bottleneck: f64::NEG_INFINITY,
-                    cost: u64::MAX,
-                },
-                i,
-            ));
-            next.push(v);
-            *slot = p as u32;
-        }
-        values = next;
-        pred.push(back);
-    }
-    let mut end = 0;
-    for i in 1..c {
-        if values[i].better_than(&values[end]) {
-            end = i;
-        }
-    }
-    let mut choice = vec![0usize; knots.len()];
-    let mut i = end;
-    for k in (0..knots.len()).rev() {
-        choice[k] = i;
-        i = pred[k][i] as usize;
-    }
-    choice
-}
-
-/// The rotated path at the follower's resolution and, per waypoint of it, the original
-/// segment and waypoint.
-struct DensePath {
-    path: Path,
-    /// Per waypoint of `path`: `(segment of the original path, original waypoint)`.
-    origin: Vec<(usize, Option<usize>)>,
-    /// Per original waypoint, its index in `path`.
-    waypoint_index: Vec<usize>,
-}
-
-/// Rotation at fraction `t` of segment `j`, linear between the knots (`psi_prev` at `t = 0`).
-fn psi_at(seg: &[(f64, f64)], psi_prev: f64, t: f64) -> f64 {
-    let mut t0 = 0.0;
-    let mut p0 = psi_prev;
-    for &(t1, p1) in seg {
-        if t <= t1 {
-            return if t1 > t0 {
-                p0 + (p1 - p0) * (t - t0) / (t1 - t0)
-            } else {
-                p1
-            };
-        }
-        t0 = t1;
-        p0 = p1;
-    }
-    p0
-}
-
-/// The path rotated by `psi` (one angle per knot), sampled so that the follower takes one
-/// sample per waypoint (see the module docs), or why it is too large.
-fn rotated_path(
-    path: &Path,
-    knots: &[Knot],
-    psi: &[f64],
-    params: &Params,
-) -> std::result::Result<DensePath, String> {
-    // Slightly inside the follower's steps, so rounding never splits a dense step in two.
-    let step_l = params.step_length_m * (1.0 - 1e-9);
-    let step_a = params.step_angle_rad * (1.0 - 1e-9);
-    let mut out = DensePath {
-        path: Path::new(vec![Waypoint {
-            pose: turned(&path.waypoints[0].pose, psi[0]),
-            // A turned pose is no longer the commanded joints' FK.
-            joints: None,
-            ..path.waypoints[0].clone()
-        }]),
-        origin: vec![(0, Some(0))],
-        waypoint_index: vec![0],
-    };
-    let mut k = 1;
-    let mut psi_prev = psi[0];
-    for j in 1..path.len() {
-        let mut seg: Vec<(f64, f64)> = Vec::new();
-        while k < knots.len() && knots[k].segment == j {
-            seg.push((knots[k].t, psi[k]));
-            k += 1;
-        }
-        let end_psi = seg.last().map_or(psi_prev, |s| s.1);
-        let w = &path.waypoints[j];
-        match w.move_type {
-            MoveType::Joint => {
-                out.path.waypoints.push(Waypoint {
-                    pose: turned(&w.pose, end_psi),
-                    joints: None,
-                    ..w.clone()
-                });
-                out.origin.push((j, Some(j)));
-            }
-            MoveType::Linear => {
-                let a = &path.waypoints[j - 1].pose;
-                let lm = LinearMove::new(a, &w.pose, params.step_length_m, params.step_angle_rad);
-                let mut variation = 0.0;
-                let mut p = psi_prev;
-                for s in &seg {
-                    variation += (s.1 - p).abs();
-                    p = s.1;
-                }
-                let n = (lm.length_m() / step_l)
-                    .ceil()
-                    .max(((lm.angle_rad() + variation) / step_a).ceil())
-                    .max(1.0);
-                if !(n.is_finite() && out.path.len() as f64 + n <= MAX_TOOL_AXIS_SAMPLES as f64) {
-                    return Err(format!(
-                        "not searched: the rotated path needs more than {MAX_TOOL_AXIS_SAMPLES} samples (segment {j} -> {})",
-                        j + 1
-                    ));
-                }
-                let n = n as usize;
-                for m in 1..=n {
-                    let t = m as f64 / n as f64;
-                    let base = if m == n { w.pose } else { lm.at(t) };
-                    let pose = turned(&base, psi_at(&seg, psi_prev, t));
-                    if m == n {
-                        out.path.waypoints.push(Waypoint {
-                            pose,
-                            joints: None,
-                            ..w.clone()
-                        });
-                        out.origin.push((j, Some(j)));
-                    } else {
-                        out.path.waypoints.push(Waypoint {
-                            pose,
-                            move_type: MoveType::Linear,
-                            tags: Vec::new(),
-                            speed_m_s: w.speed_m_s,
-                            joints: None,
-                        });
-                        out.origin.push((j, None));
-                    }
-                }
-            }
-        }
-        out.waypoint_index.push(out.path.len() - 1);
-        psi_prev = end_psi;
-    }
-    Ok(out)
-}
-
-/// The regeneration of the dense path in the terms of the original one.
-fn remap(mut regen: Regeneration, dense: &DensePath, original: &Path) -> Regeneration {
-    for s in &mut regen.samples {
-        let (segment, _) = dense.origin[s.segment];
-        let waypoint = s.waypoint.and_then(|m| dense.origin[m].1);
-        s.segment = segment;
-        s.waypoint = waypoint;
-    }
-    regen.waypoint_samples = dense
-        .waypoint_index
-        .iter()
-        .map(|&m| regen.waypoint_samples[m])
-        .collect();
-    regen.path = original.clone();
-    regen
-}
-
-/// The rotation per segment of a profile.
-fn segment_rotations(path: &Path, knots: &[Knot], psi: &[f64]) -> Vec<SegmentRotation> {
-    let mut out = Vec::with_capacity(path.len().saturating_sub(1));
-    let mut k = 1;
-    let mut prev = psi[0];
-    for j in 1..path.len() {
-        let mut r = SegmentRotation {
-            from: j - 1,
-            to: j,
-            start_rad: prev,
-            end_rad: prev,
-            min_rad: prev,
-            max_rad: prev,
-            max_rate_rad_per_m: 0.0,
-            max_rotation_from_plan_rad: 0.0,
-        };
-        let mut last = prev;
-        while k < knots.len() && knots[k].segment == j {
-            let p = psi[k];
-            r.min_rad = r.min_rad.min(p);
-            r.max_rad = r.max_rad.max(p);
-            if knots[k].step_m > 0.0 {
-                r.max_rate_rad_per_m = r.max_rate_rad_per_m.max((p - last).abs() / knots[k].step_m);
-            }
-            last = p;
-            k += 1;
-        }
-        r.end_rad = last;
-        prev = last;
-        out.push(r);
-    }
-    out
 }
 
 #[cfg(test)]
