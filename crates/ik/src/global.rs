@@ -12,7 +12,7 @@ use crate::branches::Restarts;
 use crate::error::{IkError, Result};
 use crate::rules::{LevenbergMarquardt, StepRule};
 use crate::solution::{IkSolution, Termination};
-use crate::solver::{Abandon, IkConfig, IkSolver, IterativeSolver, JointLimitPolicy};
+use crate::solver::{Abandon, AttemptStats, IkConfig, IkSolver, IterativeSolver, JointLimitPolicy};
 
 /// Which converged solution a global solve returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -31,6 +31,18 @@ pub enum Selection {
         /// How many solutions to collect before choosing (within the budget).
         solutions: usize,
     },
+}
+
+impl Selection {
+    /// How many converged solutions to collect before choosing: 1 for [`Selection::First`].
+    fn wanted(self) -> usize {
+        match self {
+            Selection::First => 1,
+            Selection::ClosestToSeed { solutions } | Selection::MostManipulable { solutions } => {
+                solutions
+            }
+        }
+    }
 }
 
 /// Budget and selection of a global solve.
@@ -149,6 +161,78 @@ impl GlobalSolver<LevenbergMarquardt> {
     }
 }
 
+impl<R: StepRule> GlobalSolver<R> {
+    /// The start of attempt `attempts` into `self.start`: the seed for the first attempt
+    /// when there is one, else joints drawn within the limits (the RNG seeded on first use).
+    #[inline]
+    fn draw_start(&mut self, attempts: usize, seed: Option<&[f64]>, rng: &mut Option<ChaCha8Rng>) {
+        match (attempts, seed) {
+            (0, Some(s)) => self.start.copy_from_slice(s),
+            _ => {
+                let rng =
+                    rng.get_or_insert_with(|| ChaCha8Rng::seed_from_u64(self.config.rng_seed));
+                self.restarts.draw(rng, &mut self.start);
+            }
+        }
+    }
+
+    /// Weighs the attempt just run (its joints in `self.local.best`) against the choice so
+    /// far: a converged one by the selection's value (smaller is better: 0 for the first,
+    /// the squared distance to `reference`, minus `W`), a non-converged one, while none has
+    /// converged, by its error score; the chosen joints go to `self.chosen`. Returns the
+    /// number of converged attempts.
+    #[inline]
+    fn consider(&mut self, choice: &mut Choice, stats: AttemptStats, reference: &[f64]) -> usize {
+        if stats.converged {
+            choice.found += 1;
+            let value = match self.config.selection {
+                Selection::First => 0.0,
+                Selection::ClosestToSeed { .. } => self
+                    .local
+                    .best
+                    .iter()
+                    .zip(reference)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>(),
+                Selection::MostManipulable { .. } => -IkSolver::robot(&self.local)
+                    .yoshikawa(&self.local.best)
+                    .unwrap_or(0.0),
+            };
+            if choice.best_stats.is_none_or(|b: AttemptStats| !b.converged)
+                || value < choice.best_value
+            {
+                choice.best_value = value;
+                choice.best_stats = Some(stats);
+                self.chosen.copy_from_slice(&self.local.best);
+            }
+        } else if choice.found == 0 {
+            let tol = self.config.local;
+            let score = (stats.position_error_m / tol.position_tolerance_m)
+                .max(stats.rotation_error_rad / tol.rotation_tolerance_rad);
+            // `best_stats.is_none()`: a target so far away that every score overflows to
+            // infinity still gets its (non-converged) best attempt reported.
+            if score < choice.fallback_score || choice.best_stats.is_none() {
+                choice.fallback_score = score;
+                choice.best_stats = Some(stats);
+                self.chosen.copy_from_slice(&self.local.best);
+            }
+        }
+        choice.found
+    }
+}
+
+/// The solution a global solve has chosen so far.
+struct Choice {
+    /// Converged attempts so far.
+    found: usize,
+    /// The selection value of the chosen converged attempt (smaller is better).
+    best_value: f64,
+    /// The chosen attempt's statistics.
+    best_stats: Option<AttemptStats>,
+    /// The error score of the chosen attempt while none has converged.
+    fallback_score: f64,
+}
+
 impl<R: StepRule> IkSolver for GlobalSolver<R> {
     fn name(&self) -> String {
         match self.label {
@@ -170,12 +254,7 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
         // Seeded on the first restart only: a solve that converges from its seed never pays
         // for the ChaCha key setup.
         let mut rng: Option<ChaCha8Rng> = None;
-        let wanted = match self.config.selection {
-            Selection::First => 1,
-            Selection::ClosestToSeed { solutions } | Selection::MostManipulable { solutions } => {
-                solutions
-            }
-        };
+        let wanted = self.config.selection.wanted();
         // Only the closest-to-seed selection needs a reference; borrow the seed when there
         // is one.
         let default_reference;
@@ -187,10 +266,12 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
             }
             (None, _) => &[],
         };
-        let mut found = 0;
-        let mut best_value = f64::INFINITY; // smaller is better
-        let mut best_stats = None;
-        let mut fallback_score = f64::INFINITY;
+        let mut choice = Choice {
+            found: 0,
+            best_value: f64::INFINITY,
+            best_stats: None,
+            fallback_score: f64::INFINITY,
+        };
         let mut iterations = 0;
         let mut min_w = f64::INFINITY;
         let mut max_mu = 0.0_f64;
@@ -204,14 +285,7 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
                 termination = Termination::TimeBudget;
                 break;
             }
-            match (attempts, seed) {
-                (0, Some(s)) => self.start.copy_from_slice(s),
-                _ => {
-                    let rng =
-                        rng.get_or_insert_with(|| ChaCha8Rng::seed_from_u64(self.config.rng_seed));
-                    self.restarts.draw(rng, &mut self.start);
-                }
-            }
+            self.draw_start(attempts, seed, &mut rng);
             attempts += 1;
             let start = std::mem::take(&mut self.start);
             let stats = self.local.run(&target, &start);
@@ -219,45 +293,12 @@ impl<R: StepRule> IkSolver for GlobalSolver<R> {
             iterations += stats.iterations;
             min_w = min_w.min(stats.min_manipulability);
             max_mu = max_mu.max(stats.max_damping);
-            if stats.converged {
-                found += 1;
-                let value = match self.config.selection {
-                    Selection::First => 0.0,
-                    Selection::ClosestToSeed { .. } => self
-                        .local
-                        .best
-                        .iter()
-                        .zip(reference)
-                        .map(|(a, b)| (a - b) * (a - b))
-                        .sum::<f64>(),
-                    Selection::MostManipulable { .. } => -IkSolver::robot(&self.local)
-                        .yoshikawa(&self.local.best)
-                        .unwrap_or(0.0),
-                };
-                if best_stats.is_none_or(|b: crate::solver::AttemptStats| !b.converged)
-                    || value < best_value
-                {
-                    best_value = value;
-                    best_stats = Some(stats);
-                    self.chosen.copy_from_slice(&self.local.best);
-                }
-                if found >= wanted {
-                    termination = Termination::Converged;
-                    break;
-                }
-            } else if found == 0 {
-                let tol = self.config.local;
-                let score = (stats.position_error_m / tol.position_tolerance_m)
-                    .max(stats.rotation_error_rad / tol.rotation_tolerance_rad);
-                // `best_stats.is_none()`: a target so far away that every score overflows to
-                // infinity still gets its (non-converged) best attempt reported.
-                if score < fallback_score || best_stats.is_none() {
-                    fallback_score = score;
-                    best_stats = Some(stats);
-                    self.chosen.copy_from_slice(&self.local.best);
-                }
+            if self.consider(&mut choice, stats, reference) >= wanted {
+                termination = Termination::Converged;
+                break;
             }
         }
+        let best_stats = choice.best_stats;
         let Some(stats) = best_stats else {
             // Unreachable with max_attempts >= 1, but never panic: report the seed.
             return Err(IkError::InvalidConfig {

@@ -6,7 +6,7 @@ use robocal_kinematics::{JointKind, KinematicsError, Robot};
 
 use crate::error::{IkError, Result, finite, positive};
 use crate::measure::{ErrorMeasure, pose_errors};
-use crate::rules::StepRule;
+use crate::rules::{StepInfo, StepRule};
 use crate::solution::{IkSolution, Termination};
 
 /// The one trait every solver implements: a target pose (world frame, TCP) and an optional
@@ -215,6 +215,93 @@ impl Abandon {
     pub const MAX_WINDOW: usize = 8;
 }
 
+/// What one run of [`IterativeSolver::iterate`] tracks besides the joints, on the stack.
+#[derive(Debug, Clone, Copy)]
+struct LoopTrace {
+    /// The score of the best iterate and its (position, rotation) errors.
+    best_score: f64,
+    best_errors: (f64, f64),
+    /// The errors of the last iterate.
+    last_errors: (f64, f64),
+    /// The smallest `W` and largest damping of the steps taken.
+    min_w: f64,
+    max_mu: f64,
+    /// Whether a step was clamped at a joint limit.
+    clamped: bool,
+    /// Steps taken.
+    iterations: usize,
+}
+
+impl LoopTrace {
+    /// Nothing seen yet.
+    #[inline(always)]
+    fn new() -> Self {
+        LoopTrace {
+            best_score: f64::INFINITY,
+            best_errors: (f64::INFINITY, f64::INFINITY),
+            last_errors: (f64::INFINITY, f64::INFINITY),
+            min_w: f64::INFINITY,
+            max_mu: 0.0,
+            clamped: false,
+            iterations: 0,
+        }
+    }
+
+    /// The statistics of the attempt: the errors of the best iterate with `keep_best`, else
+    /// of the last.
+    #[inline(always)]
+    fn stats(&self, keep_best: bool, termination: Termination) -> AttemptStats {
+        let (position_error_m, rotation_error_rad) = if keep_best {
+            self.best_errors
+        } else {
+            self.last_errors
+        };
+        AttemptStats {
+            converged: termination == Termination::Converged,
+            iterations: self.iterations,
+            position_error_m,
+            rotation_error_rad,
+            min_manipulability: self.min_w,
+            max_damping: self.max_mu,
+            clamped: self.clamped,
+            termination,
+        }
+    }
+}
+
+/// The score history of [`Abandon`] over one attempt, on the stack.
+#[derive(Debug, Clone, Copy)]
+struct AbandonWindow {
+    window: usize,
+    ratio: f64,
+    history: [f64; Abandon::MAX_WINDOW],
+}
+
+impl AbandonWindow {
+    /// An empty history for `abandon`, its window clamped to `1..=MAX_WINDOW`.
+    #[inline(always)]
+    fn new(abandon: Abandon) -> Self {
+        AbandonWindow {
+            window: abandon.window.clamp(1, Abandon::MAX_WINDOW),
+            ratio: abandon.ratio,
+            history: [f64::INFINITY; Abandon::MAX_WINDOW],
+        }
+    }
+
+    /// Whether the attempt is given up at iteration `iterations` with error `score`: the
+    /// score is not below `ratio` times the score `window` iterations earlier. Records the
+    /// score otherwise.
+    #[inline(always)]
+    fn gives_up(&mut self, iterations: usize, score: f64) -> bool {
+        let slot = iterations % self.window;
+        if iterations >= self.window && score > self.ratio * self.history[slot] {
+            return true;
+        }
+        self.history[slot] = score;
+        false
+    }
+}
+
 impl<R: StepRule> IterativeSolver<R> {
     /// A solver for `robot` with step rule `rule`.
     ///
@@ -412,18 +499,9 @@ impl<R: StepRule> IterativeSolver<R> {
         if mode.keep_best {
             self.best.copy_from_slice(&self.q);
         }
-        let mut best_score = f64::INFINITY;
-        let mut best_errors = (f64::INFINITY, f64::INFINITY);
-        let mut last_errors = (f64::INFINITY, f64::INFINITY);
-        let mut min_w = f64::INFINITY;
-        let mut max_mu = 0.0_f64;
-        let mut clamped = false;
+        let mut trace = LoopTrace::new();
         let mut termination = Termination::MaxIterations;
-        let mut iterations = 0;
-        let abandon = mode
-            .abandon
-            .map(|a| (a.window.clamp(1, Abandon::MAX_WINDOW), a.ratio));
-        let mut history = [f64::INFINITY; Abandon::MAX_WINDOW];
+        let mut abandon = mode.abandon.map(AbandonWindow::new);
         let mut evaluate = !mode.warm;
         loop {
             let rpy_singular = if evaluate {
@@ -439,25 +517,12 @@ impl<R: StepRule> IterativeSolver<R> {
                 false
             };
             evaluate = true;
-            let e_geo;
-            let (pe, re) = match cfg.error_measure {
-                ErrorMeasure::Geometric => {
-                    e_geo = ErrorMeasure::Geometric.error(&self.tcp, target);
-                    (
-                        e_geo.fixed_rows::<3>(0).norm(),
-                        e_geo.fixed_rows::<3>(3).norm(),
-                    )
-                }
-                ErrorMeasure::RpyDifference => {
-                    e_geo = Vector6::zeros();
-                    pose_errors(&self.tcp, target)
-                }
-            };
-            last_errors = (pe, re);
+            let (e_geo, pe, re) = self.pose_error(target, cfg.error_measure);
+            trace.last_errors = (pe, re);
             let score = (pe / cfg.position_tolerance_m).max(re / cfg.rotation_tolerance_rad);
-            if mode.keep_best && score < best_score {
-                best_score = score;
-                best_errors = (pe, re);
+            if mode.keep_best && score < trace.best_score {
+                trace.best_score = score;
+                trace.best_errors = (pe, re);
                 self.best.copy_from_slice(&self.q);
             }
             if pe <= cfg.position_tolerance_m && re <= cfg.rotation_tolerance_rad {
@@ -468,71 +533,105 @@ impl<R: StepRule> IterativeSolver<R> {
                 termination = Termination::RepresentationSingularity;
                 break;
             }
-            if iterations >= cfg.max_iterations {
+            if trace.iterations >= cfg.max_iterations {
                 break;
             }
-            if let Some((window, ratio)) = abandon {
-                let slot = iterations % window;
-                if iterations >= window && score > ratio * history[slot] {
-                    termination = Termination::Stalled;
-                    break;
-                }
-                history[slot] = score;
+            if let Some(window) = &mut abandon
+                && window.gives_up(trace.iterations, score)
+            {
+                termination = Termination::Stalled;
+                break;
             }
-            let e = match cfg.error_measure {
-                ErrorMeasure::Geometric => e_geo,
-                ErrorMeasure::RpyDifference => ErrorMeasure::RpyDifference.error(&self.tcp, target),
-            } * cfg.gain;
-            let stepped = match &self.prefactor {
-                Some(pre) => self
-                    .rule
-                    .step_prefactored(&self.jacobian, &e, &mut self.dq, pre),
-                None => self.rule.step(&self.jacobian, &e, &mut self.dq),
-            };
-            let info = match stepped {
+            let info = match self.rule_step(target, cfg, e_geo) {
                 Ok(info) => info,
-                Err(_) => {
-                    termination = Termination::SingularJacobian;
+                Err(stop) => {
+                    termination = stop;
                     break;
                 }
             };
-            if !self.dq.iter().all(|v| v.is_finite()) {
-                // A target at an astronomical distance overflows the step: the joints stay
-                // where they are and the target is reported as not reached.
-                termination = Termination::Diverged;
-                break;
-            }
-            iterations += 1;
-            min_w = min_w.min(info.manipulability);
-            max_mu = max_mu.max(info.damping);
-            if cfg.max_joint_step.is_finite() {
-                let m = self.dq.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-                if m > cfg.max_joint_step {
-                    let s = cfg.max_joint_step / m;
-                    self.dq.iter_mut().for_each(|v| *v *= s);
-                }
-            }
+            trace.iterations += 1;
+            trace.min_w = trace.min_w.min(info.manipulability);
+            trace.max_mu = trace.max_mu.max(info.damping);
+            self.cap_step(cfg.max_joint_step);
             let (moved, hit_limit) = self.apply_step(cfg.joint_limits);
-            clamped |= hit_limit;
+            trace.clamped |= hit_limit;
             if moved <= mode.stall {
                 termination = Termination::Stalled;
                 break;
             }
         }
-        let (position_error_m, rotation_error_rad) = if mode.keep_best {
-            best_errors
-        } else {
-            last_errors
+        trace.stats(mode.keep_best, termination)
+    }
+
+    /// The error of the TCP pose `self.tcp` against `target`: `(e, |e_p|, |e_r|)` with the
+    /// geometric error `e` (log-map rotation error) and its position and rotation norms, or,
+    /// for the RPY difference, `e = 0` (formed only when a step needs it) and the position
+    /// and rotation-angle errors.
+    #[inline(always)]
+    fn pose_error(
+        &self,
+        target: &IsometryMatrix3<f64>,
+        measure: ErrorMeasure,
+    ) -> (Vector6<f64>, f64, f64) {
+        match measure {
+            ErrorMeasure::Geometric => {
+                let e_geo = ErrorMeasure::Geometric.error(&self.tcp, target);
+                let (pe, re) = (
+                    e_geo.fixed_rows::<3>(0).norm(),
+                    e_geo.fixed_rows::<3>(3).norm(),
+                );
+                (e_geo, pe, re)
+            }
+            ErrorMeasure::RpyDifference => {
+                let (pe, re) = pose_errors(&self.tcp, target);
+                (Vector6::zeros(), pe, re)
+            }
+        }
+    }
+
+    /// `dq = rule(J, K e)` into `self.dq`, with the factor of `J J^T` a caller computed for
+    /// this `J` when there is one (`e_geo` is the geometric error of
+    /// [`IterativeSolver::pose_error`]; the RPY difference is formed here). The termination
+    /// when there is no step: [`Termination::SingularJacobian`] when the rule fails,
+    /// [`Termination::Diverged`] when the step overflows.
+    #[inline(always)]
+    fn rule_step(
+        &mut self,
+        target: &IsometryMatrix3<f64>,
+        cfg: &IkConfig,
+        e_geo: Vector6<f64>,
+    ) -> std::result::Result<StepInfo, Termination> {
+        let e = match cfg.error_measure {
+            ErrorMeasure::Geometric => e_geo,
+            ErrorMeasure::RpyDifference => ErrorMeasure::RpyDifference.error(&self.tcp, target),
+        } * cfg.gain;
+        let stepped = match &self.prefactor {
+            Some(pre) => self
+                .rule
+                .step_prefactored(&self.jacobian, &e, &mut self.dq, pre),
+            None => self.rule.step(&self.jacobian, &e, &mut self.dq),
         };
-        AttemptStats {
-            converged: termination == Termination::Converged,
-            iterations,
-            position_error_m,
-            rotation_error_rad,
-            min_manipulability: min_w,
-            max_damping: max_mu,
-            clamped,
-            termination,
+        let Ok(info) = stepped else {
+            return Err(Termination::SingularJacobian);
+        };
+        if !self.dq.iter().all(|v| v.is_finite()) {
+            // A target at an astronomical distance overflows the step: the joints stay
+            // where they are and the target is reported as not reached.
+            return Err(Termination::Diverged);
+        }
+        Ok(info)
+    }
+
+    /// Scales `self.dq` down as a whole so that no joint moves by more than `max_joint_step`
+    /// (nothing to do when it is infinite).
+    #[inline(always)]
+    fn cap_step(&mut self, max_joint_step: f64) {
+        if max_joint_step.is_finite() {
+            let m = self.dq.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            if m > max_joint_step {
+                let s = max_joint_step / m;
+                self.dq.iter_mut().for_each(|v| *v *= s);
+            }
         }
     }
 
