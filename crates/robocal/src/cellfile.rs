@@ -130,62 +130,19 @@ pub fn load_cell(file: &FsPath, overrides: &CellOverrides) -> Result<LoadedCell>
         tip_link: overrides.tip_link.clone().or(spec.tip_link.clone()),
     };
     let robot = resolve_robot_with(&robot_spec, &selection)?;
-    let mut cell = Cell::from_spec(&spec, robot, &source)?;
+    let cell = Cell::from_spec(&spec, robot, &source)?;
     let tcp_poses = spec.tcp.as_ref().map(|t| dir.join(&t.poses));
-    if let (Some(tcp), Some(poses_file)) = (&spec.tcp, &tcp_poses) {
-        let name = poses_file.display().to_string();
-        let poses = parse_tcp_poses_csv(&read_text(poses_file)?, tcp.angle_unit, &name)?;
-        // The 4-point method keeps an orientation: the section's, else the stated tool's.
-        let method = tcp
-            .method
-            .unwrap_or_else(|| TcpMethod::from_roles(poses.rows.iter().map(|r| r.role)));
-        let orientation = match method {
-            TcpMethod::FourPoint => tcp.orientation.or(spec.tool.map(|t| t.rotation)),
-            _ => tcp.orientation,
-        };
-        let calibration = calibrate_tool(
-            &poses,
-            Some(&cell.robot),
-            Some(method),
-            orientation,
-            &robocal_registration::TcpOptions::default(),
-        )?;
-        let tool = CellTool::new(calibration, spec.tool, overrides.tool);
-        cell.robot = cell.robot.with_tool(tool.tool())?;
-        cell.tool_calibration = Some(tool);
-    } else if let Some(t) = overrides.tool {
-        cell.robot = cell.robot.with_tool(t)?;
-    }
+    let mut cell = with_cell_tool(cell, &spec, overrides.tool, tcp_poses.as_deref())?;
     if let Some(f) = overrides.path_frame {
         cell.path_frame = f;
     }
     let has_tool = overrides.tool.is_some() || spec.tool.is_some() || spec.tcp.is_some();
     cell.model_warnings =
         tip_link_warnings(&robot_spec, &cell.robot, overrides.tool.or(spec.tool))?;
-    let mode = match (overrides.mode, &spec.mode) {
-        (Some(m), _) => m,
-        (None, Some(text)) => text.parse().map_err(|_| Error::Cell {
-            source_name: source.clone(),
-            field: "mode".into(),
-            reason: format!(
-                "unknown mode '{text}' (known: {})",
-                Mode::ALL.map(Mode::as_str).join(", ")
-            ),
-        })?,
-        (None, None) => Mode::Targets,
-    };
+    let mode = correction_mode(overrides.mode, spec.mode.as_deref(), &source)?;
     let in_dir = |p: &Option<String>| p.as_ref().map(|p| dir.join(p));
-    let cell_path = in_dir(&spec.path);
-    let cell_program = in_dir(&spec.program);
-    let (subject, cross_check_path) = match (&overrides.path, &overrides.program) {
-        (Some(p), _) => (Some(Subject::Path(p.clone())), None),
-        (None, Some(p)) => (Some(Subject::Program(p.clone())), None),
-        (None, None) => match (cell_program, cell_path) {
-            (Some(prog), path) => (Some(Subject::Program(prog)), path),
-            (None, Some(path)) => (Some(Subject::Path(path)), None),
-            (None, None) => (None, None),
-        },
-    };
+    let (subject, cross_check_path) =
+        subject_of(overrides, in_dir(&spec.program), in_dir(&spec.path));
     let pairs = overrides.pairs.clone().or_else(|| in_dir(&spec.pairs));
     let mut inputs = vec![file.to_path_buf(), PathBuf::from(&robot_spec)];
     inputs.extend(
@@ -211,4 +168,76 @@ pub fn load_cell(file: &FsPath, overrides: &CellOverrides) -> Result<LoadedCell>
         mode,
         inputs,
     })
+}
+
+/// `cell` with the cell's tool applied to its robot: calibrated from the `[tcp]` section's poses
+/// (`tcp_poses`, resolved) when the cell has one, keeping the calibration, the stated and the
+/// `overriding` tool in [`Cell::tool_calibration`]; else the `overriding` tool, if given
+/// ([`Cell::from_spec`] has applied the stated one).
+fn with_cell_tool(
+    mut cell: Cell,
+    spec: &CellSpec,
+    overriding: Option<Isometry3<f64>>,
+    tcp_poses: Option<&FsPath>,
+) -> Result<Cell> {
+    if let (Some(tcp), Some(poses_file)) = (&spec.tcp, tcp_poses) {
+        let name = poses_file.display().to_string();
+        let poses = parse_tcp_poses_csv(&read_text(poses_file)?, tcp.angle_unit, &name)?;
+        // The 4-point method keeps an orientation: the section's, else the stated tool's.
+        let method = tcp
+            .method
+            .unwrap_or_else(|| TcpMethod::from_roles(poses.rows.iter().map(|r| r.role)));
+        let orientation = match method {
+            TcpMethod::FourPoint => tcp.orientation.or(spec.tool.map(|t| t.rotation)),
+            _ => tcp.orientation,
+        };
+        let calibration = calibrate_tool(
+            &poses,
+            Some(&cell.robot),
+            Some(method),
+            orientation,
+            &robocal_registration::TcpOptions::default(),
+        )?;
+        let tool = CellTool::new(calibration, spec.tool, overriding);
+        cell.robot = cell.robot.with_tool(tool.tool())?;
+        cell.tool_calibration = Some(tool);
+    } else if let Some(t) = overriding {
+        cell.robot = cell.robot.with_tool(t)?;
+    }
+    Ok(cell)
+}
+
+/// The correction mode: the override, else the cell's `mode` (`text`; an unknown name is
+/// [`Error::Cell`] naming `source`), else targets.
+fn correction_mode(overriding: Option<Mode>, text: Option<&str>, source: &str) -> Result<Mode> {
+    Ok(match (overriding, text) {
+        (Some(m), _) => m,
+        (None, Some(text)) => text.parse().map_err(|_| Error::Cell {
+            source_name: source.to_string(),
+            field: "mode".into(),
+            reason: format!(
+                "unknown mode '{text}' (known: {})",
+                Mode::ALL.map(Mode::as_str).join(", ")
+            ),
+        })?,
+        (None, None) => Mode::Targets,
+    })
+}
+
+/// What to check and the cross-check path: an overriding path or program, else the cell's
+/// program (with the cell's path beside it as the cross-check), else the cell's path.
+fn subject_of(
+    overrides: &CellOverrides,
+    cell_program: Option<PathBuf>,
+    cell_path: Option<PathBuf>,
+) -> (Option<Subject>, Option<PathBuf>) {
+    match (&overrides.path, &overrides.program) {
+        (Some(p), _) => (Some(Subject::Path(p.clone())), None),
+        (None, Some(p)) => (Some(Subject::Program(p.clone())), None),
+        (None, None) => match (cell_program, cell_path) {
+            (Some(prog), path) => (Some(Subject::Program(prog)), path),
+            (None, Some(path)) => (Some(Subject::Path(path)), None),
+            (None, None) => (None, None),
+        },
+    }
 }

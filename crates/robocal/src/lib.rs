@@ -500,62 +500,24 @@ fn calibrate_inner(
     options: &CalibrateOptions,
     check: impl FnOnce(&Path, Option<&[f64]>) -> Result<PathCheck>,
 ) -> Result<Calibration> {
-    let registration =
-        register::<Base, Real>(cell.method, &pairs.base, &pairs.object, &options.fit)?;
-    let base_from_virtual: AffineTransform<Base, Virtual> =
-        AffineTransform::from_matrix4(&cell.base_from_virtual.to_homogeneous())?;
-    let real_from_virtual =
-        robocal_registration::real_from_virtual(&registration.transform, &base_from_virtual)?;
-    let c = registration.transform.to_matrix4() * base_from_virtual.try_inverse()?.to_matrix4();
-    let base_correction: AffineTransform<Base, Base> = AffineTransform::from_matrix4(&c)?;
-
+    let registered = Registered::new(cell, pairs, &options.fit)?;
     let path_frame = options.path_frame.unwrap_or(cell.path_frame);
-    let poses: Vec<_> = path.waypoints.iter().map(|w| w.pose).collect();
-    // Where the CAD model puts each pose in the base frame, and where it is on the real object.
-    let (cad, moved) = match path_frame {
-        PathFrame::Base => (poses.clone(), transform_path(&base_correction, &poses)),
-        PathFrame::Object => (
-            poses.iter().map(|p| cell.base_from_virtual * p).collect(),
-            transform_path(&registration.transform, &poses),
-        ),
-    };
-    // A waypoint the correction does not move stays where the CAD cell has it, at the joints
-    // the path commands.
-    let unmoved = |i: usize| options.unmoved_waypoints.get(i).copied().unwrap_or(false);
-    let moved_poses: Vec<_> = moved
-        .poses
+    let moved = MovedPath::new(cell, path, options, path_frame, &registered);
+    let corrected: Vec<_> = moved
+        .moved_poses
         .iter()
-        .enumerate()
-        .map(|(i, p)| if unmoved(i) { cad[i] } else { *p })
+        .map(|p| p.translation.vector)
         .collect();
-    let base_path = Path::new(
-        path.waypoints
-            .iter()
-            .zip(&moved_poses)
-            .enumerate()
-            .map(|(i, (w, p))| Waypoint {
-                pose: *p,
-                joints: if unmoved(i) { w.joints.clone() } else { None },
-                ..w.clone()
-            })
-            .collect(),
-    );
-    let waypoint_correction_m: Vec<f64> = cad
-        .iter()
-        .zip(&moved_poses)
-        .map(|(v, p)| (v.translation.vector - p.translation.vector).norm())
-        .collect();
-    let corrected: Vec<_> = moved_poses.iter().map(|p| p.translation.vector).collect();
     let mut assessment = uncertainty::assess(
         &uncertainty::AssessInput {
             reach_m: cell.robot.reach_bound_m(),
             base_from_virtual: &cell.base_from_virtual,
             pairs,
-            registration: &registration,
-            path: &poses,
+            registration: &registered.registration,
+            path: &moved.poses,
             path_frame,
             corrected: &corrected,
-            correction_m: &waypoint_correction_m,
+            correction_m: &moved.waypoint_correction_m,
             unmoved: &options.unmoved_waypoints,
         },
         &options.uncertainty_for(cell),
@@ -565,45 +527,169 @@ fn calibrate_inner(
         .start_joints
         .as_deref()
         .or(cell.start_joints.as_deref());
-    let checked = check(&base_path, start)?;
+    let checked = check(&moved.base_path, start)?;
     let mut report = report_of_check(&checked, &cell.robot, start);
     let PathCheck { search, tool_axis } = checked;
-    let rows = robocal_io::matrix_rows;
     report.extra.insert(
         "calibration".into(),
-        serde_json::json!({
-            "method": registration.method.name(),
-            "path_frame": path_frame.as_str(),
-            "pairs": pairs.len(),
-            "residual_rms_m": registration.diagnostics.rms_m,
-            "residual_max_m": registration.diagnostics.max_m,
-            "outliers": registration.diagnostics.outliers,
-            "base_from_real": rows(&registration.transform.to_matrix4()),
-            "base_from_virtual": rows(&base_from_virtual.to_matrix4()),
-            "base_correction": rows(&c),
-            "real_from_virtual": rows(&real_from_virtual.to_matrix4()),
-            "orthonormality_error": registration.polar.orthonormality_error,
-            "waypoint_correction_m": waypoint_correction_m,
-            "warnings": assessment.warnings,
-        }),
+        registered.report_section(
+            path_frame,
+            pairs.len(),
+            &moved.waypoint_correction_m,
+            &assessment.warnings,
+        ),
     );
     uncertainty::annotate(&mut report, &assessment);
     if let Some(tool) = &cell.tool_calibration {
         report.extra.insert("tcp".into(), tool.report_section());
     }
     Ok(Calibration {
-        registration,
-        base_from_virtual,
-        base_correction,
-        real_from_virtual,
+        registration: registered.registration,
+        base_from_virtual: registered.base_from_virtual,
+        base_correction: registered.base_correction,
+        real_from_virtual: registered.real_from_virtual,
         path_frame,
-        base_path,
-        waypoint_correction_m,
+        base_path: moved.base_path,
+        waypoint_correction_m: moved.waypoint_correction_m,
         search,
         tool_axis,
         report,
         assessment,
     })
+}
+
+/// The real work object fitted to the measured pairs and the transforms that follow from it.
+struct Registered {
+    /// `base_from_real`, with its diagnostics.
+    registration: Registration<Base, Real>,
+    /// The CAD work object in the base frame.
+    base_from_virtual: AffineTransform<Base, Virtual>,
+    /// The thesis's compound transform `inverse(base_from_real) * base_from_virtual`.
+    real_from_virtual: AffineTransform<Real, Virtual>,
+    /// `C = base_from_real * inverse(base_from_virtual)` as the 4x4 product.
+    c: nalgebra::Matrix4<f64>,
+    /// `C` as a transform.
+    base_correction: AffineTransform<Base, Base>,
+}
+
+impl Registered {
+    /// Fits `base_from_real` to `pairs` with the cell's method and composes the base-frame
+    /// correction `C = base_from_real * inverse(base_from_virtual)` and `real_from_virtual`.
+    fn new(cell: &Cell, pairs: &PointPairs, fit: &FitOptions) -> Result<Registered> {
+        let registration = register::<Base, Real>(cell.method, &pairs.base, &pairs.object, fit)?;
+        let base_from_virtual: AffineTransform<Base, Virtual> =
+            AffineTransform::from_matrix4(&cell.base_from_virtual.to_homogeneous())?;
+        let real_from_virtual =
+            robocal_registration::real_from_virtual(&registration.transform, &base_from_virtual)?;
+        let c = registration.transform.to_matrix4() * base_from_virtual.try_inverse()?.to_matrix4();
+        let base_correction: AffineTransform<Base, Base> = AffineTransform::from_matrix4(&c)?;
+        Ok(Registered {
+            registration,
+            base_from_virtual,
+            real_from_virtual,
+            c,
+            base_correction,
+        })
+    }
+
+    /// `report.json` `calibration`: the fit, its transforms as 4x4 rows, how far each
+    /// waypoint moved and the warnings.
+    fn report_section(
+        &self,
+        path_frame: PathFrame,
+        n_pairs: usize,
+        waypoint_correction_m: &[f64],
+        warnings: &[String],
+    ) -> serde_json::Value {
+        let registration = &self.registration;
+        let rows = robocal_io::matrix_rows;
+        serde_json::json!({
+            "method": registration.method.name(),
+            "path_frame": path_frame.as_str(),
+            "pairs": n_pairs,
+            "residual_rms_m": registration.diagnostics.rms_m,
+            "residual_max_m": registration.diagnostics.max_m,
+            "outliers": registration.diagnostics.outliers,
+            "base_from_real": rows(&registration.transform.to_matrix4()),
+            "base_from_virtual": rows(&self.base_from_virtual.to_matrix4()),
+            "base_correction": rows(&self.c),
+            "real_from_virtual": rows(&self.real_from_virtual.to_matrix4()),
+            "orthonormality_error": registration.polar.orthonormality_error,
+            "waypoint_correction_m": waypoint_correction_m,
+            "warnings": warnings,
+        })
+    }
+}
+
+/// A path moved onto the real work object.
+struct MovedPath {
+    /// The input poses, in the path's frame.
+    poses: Vec<Isometry3<f64>>,
+    /// Every pose on the real object, robot base frame (an unmoved waypoint's where the CAD
+    /// cell has it).
+    moved_poses: Vec<Isometry3<f64>>,
+    /// The path of the moved poses, what the check follows.
+    base_path: Path,
+    /// How far each waypoint moved from where the CAD model put it, m.
+    waypoint_correction_m: Vec<f64>,
+}
+
+impl MovedPath {
+    /// Moves `path` (in `path_frame`) onto the real work object: a base-frame path by `C`,
+    /// an object-frame path by `base_from_real`; a waypoint the correction does not move
+    /// (`options.unmoved_waypoints`) stays where the CAD cell has it, at the joints the path
+    /// commands.
+    fn new(
+        cell: &Cell,
+        path: &Path,
+        options: &CalibrateOptions,
+        path_frame: PathFrame,
+        registered: &Registered,
+    ) -> MovedPath {
+        let poses: Vec<_> = path.waypoints.iter().map(|w| w.pose).collect();
+        // Where the CAD model puts each pose in the base frame, and where it is on the real
+        // object.
+        let (cad, moved) = match path_frame {
+            PathFrame::Base => (
+                poses.clone(),
+                transform_path(&registered.base_correction, &poses),
+            ),
+            PathFrame::Object => (
+                poses.iter().map(|p| cell.base_from_virtual * p).collect(),
+                transform_path(&registered.registration.transform, &poses),
+            ),
+        };
+        let unmoved = |i: usize| options.unmoved_waypoints.get(i).copied().unwrap_or(false);
+        let moved_poses: Vec<_> = moved
+            .poses
+            .iter()
+            .enumerate()
+            .map(|(i, p)| if unmoved(i) { cad[i] } else { *p })
+            .collect();
+        let base_path = Path::new(
+            path.waypoints
+                .iter()
+                .zip(&moved_poses)
+                .enumerate()
+                .map(|(i, (w, p))| Waypoint {
+                    pose: *p,
+                    joints: if unmoved(i) { w.joints.clone() } else { None },
+                    ..w.clone()
+                })
+                .collect(),
+        );
+        let waypoint_correction_m: Vec<f64> = cad
+            .iter()
+            .zip(&moved_poses)
+            .map(|(v, p)| (v.translation.vector - p.translation.vector).norm())
+            .collect();
+        MovedPath {
+            poses,
+            moved_poses,
+            base_path,
+            waypoint_correction_m,
+        }
+    }
 }
 
 /// How the rotation about the tool's z axis is treated by a check.

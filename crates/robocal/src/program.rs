@@ -22,7 +22,7 @@ use std::collections::HashMap;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use robocal_io::{PointPairs, Report};
 use robocal_kinematics::Robot;
-use robocal_pathregen::{Params, Path, Reason, Regeneration, Tag, Waypoint};
+use robocal_pathregen::{Params, Path, Tag, Waypoint};
 use robocal_programs::{
     Arc, Corrected, CorrectionInput, CorrectionOptions, GivenPose, Mode, MoveKind, Note,
     PathMotion, Program, SourceFile, Target, base_path, check_given_poses,
@@ -33,6 +33,10 @@ use crate::{
     CalibrateOptions, Calibration, Cell, Error, PathCheck, PathFrame, Result, ToolAxis,
     calibrate_with_progress, check_path_tool_axis, report_of_check,
 };
+
+mod lines;
+
+pub use lines::{LineVerdict, line_table, line_verdicts, verdicts_json};
 
 /// Arc sampling step of circular motions, m.
 pub const ARC_STEP_M: f64 = 0.001;
@@ -268,133 +272,6 @@ impl ProgramPath {
         }
         out
     }
-}
-
-/// The verdict of one program line.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct LineVerdict {
-    /// The motion (file, line, pendant line, target name).
-    #[serde(flatten)]
-    pub motion: MotionRef,
-    /// Index of the waypoint at the motion's end (in the path's waypoints, `regenerated_path.csv`
-    /// and `report.json` `waypoints`).
-    pub waypoint: usize,
-    /// Path length at the motion's end point, mm.
-    pub at_mm: f64,
-    /// Every sample of the motion is feasible.
-    pub feasible: bool,
-    /// Why not (`unreachable`, `singular`, ...).
-    pub reasons: Vec<&'static str>,
-    /// Largest position deviation in the motion, mm.
-    pub max_position_deviation_mm: f64,
-    /// The 95 % position bound of the corrected end point, mm (a calibration's; `None` in a
-    /// check without one).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub uncertainty_95_mm: Option<f64>,
-    /// The end point lies outside the region of the measured points.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub extrapolated: Option<bool>,
-}
-
-/// Folds a report's waypoint and segment verdicts into one verdict per motion of `path`;
-/// `regen` (the regeneration the report is of) gives the distances along the path.
-pub fn line_verdicts(
-    report: &Report,
-    regen: &Regeneration,
-    path: &ProgramPath,
-) -> Vec<LineVerdict> {
-    let mut out: Vec<LineVerdict> = path
-        .motions
-        .iter()
-        .zip(path.end_waypoints())
-        .map(|(m, waypoint)| LineVerdict {
-            motion: m.clone(),
-            waypoint,
-            at_mm: 0.0,
-            feasible: true,
-            reasons: Vec::new(),
-            max_position_deviation_mm: 0.0,
-            uncertainty_95_mm: report
-                .waypoints
-                .get(waypoint)
-                .and_then(|w| w.uncertainty_95_m)
-                .map(|b| b * 1e3),
-            extrapolated: report.waypoints.get(waypoint).and_then(|w| w.extrapolated),
-        })
-        .collect();
-    let mut add = |w: usize, feasible: bool, reasons: &[Reason], dev: f64| {
-        if let Some(v) = path.waypoint_motion.get(w).and_then(|&m| out.get_mut(m)) {
-            v.feasible &= feasible;
-            for r in reasons {
-                if !v.reasons.contains(&r.as_str()) {
-                    v.reasons.push(r.as_str());
-                }
-            }
-            v.max_position_deviation_mm = v.max_position_deviation_mm.max(dev * 1e3);
-        }
-    };
-    for w in &report.waypoints {
-        add(w.index, w.feasible, &w.reasons, w.position_deviation_m);
-    }
-    for s in &report.segments {
-        add(s.to, s.feasible, &s.reasons, s.max_position_deviation_m);
-    }
-    for (v, w) in out.iter_mut().zip(path.end_waypoints()) {
-        if let Some(s) = regen
-            .waypoint_samples
-            .get(w)
-            .and_then(|&k| regen.samples.get(k))
-        {
-            v.at_mm = s.path_length_m * 1e3;
-        }
-    }
-    out
-}
-
-/// The per-line table of a program check: one row per motion, named by its line, pendant
-/// line and target, with the distance along the path.
-pub fn line_table(lines: &[LineVerdict]) -> String {
-    let mut out = String::from(
-        "per program line (at: distance along the path; deviation of the regenerated path and \
-         the 95 % bound of the corrected target, where known, mm):\n",
-    );
-    for l in lines {
-        let verdict = if l.feasible {
-            "feasible".to_string()
-        } else {
-            format!("NOT FEASIBLE ({})", l.reasons.join(", "))
-        };
-        let bound = match (l.uncertainty_95_mm, l.extrapolated) {
-            (Some(b), Some(true)) => format!("  95 % bound {b:.3} (extrapolated)"),
-            (Some(b), _) => format!("  95 % bound {b:.3}"),
-            (None, _) => String::new(),
-        };
-        out.push_str(&format!(
-            "  {} {:<9} at {:.1} mm: {verdict}  max deviation {:.3}{bound}\n",
-            l.motion.label(),
-            l.motion.kind,
-            l.at_mm,
-            l.max_position_deviation_mm
-        ));
-    }
-    out
-}
-
-/// The verdicts of a correction as `report.json` (`program`), `program transform --json` and
-/// Python give them: `work_object`, `fully_corrected`, `verdict_counts` (every verdict with
-/// its count) and `motions` (one entry per motion in file order: `line`, `file`, `name`,
-/// `frame`, `kind`, `verdict`, `reason`, ...).
-pub fn verdicts_json(corrected: &Corrected) -> serde_json::Value {
-    let counts: serde_json::Map<String, serde_json::Value> = robocal_programs::Verdict::ALL
-        .iter()
-        .map(|v| (v.as_str().to_string(), corrected.count(*v).into()))
-        .collect();
-    serde_json::json!({
-        "work_object": corrected.work_object,
-        "fully_corrected": corrected.fully_corrected(),
-        "verdict_counts": counts,
-        "motions": corrected.motions,
-    })
 }
 
 /// The outcome of [`check_program`].
@@ -812,67 +689,15 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
     };
     let mut cal = calibrate_with_progress(cell, pairs, &object_path, &options, rule, progress)?;
     let c = rigid_correction(program, &cal)?;
-    let regen = &cal.search.chosen;
-    let verdict = regen.verdict();
     let ends = cad_path.end_waypoints();
-    let n = program.motions.len();
-    // The joints with which the check reaches each motion's end point (feasible ones only),
-    // and the pose written where it differs from C * V: the pose checked when the tool was
-    // turned, the pose reached where the path was regenerated (the regenerated joints reach
-    // it exactly, so its configuration data come from them too).
-    let mut reached: Vec<Option<Vec<f64>>> = vec![None; n];
-    let mut poses: Vec<Option<Isometry3<f64>>> = vec![None; n];
     let turned = cal.tool_axis.rotated();
-    let regenerated = !verdict.feasible && verdict.within_max_deviation;
-    let mut regenerated_targets: Vec<String> = Vec::new();
-    for (m, &w) in cad_path.motions.iter().zip(&ends) {
-        let Some(&k) = regen.waypoint_samples.get(w) else {
-            continue;
-        };
-        let Some(sample) = regen.samples.get(k) else {
-            continue;
-        };
-        let moved_by_regeneration = regenerated && !m.joint_target && !sample.converged;
-        if verdict.waypoints.get(w).is_some_and(|v| v.feasible) || moved_by_regeneration {
-            reached[m.motion] = Some(regen.sample_joints(k).to_vec());
-        }
-        if moved_by_regeneration {
-            poses[m.motion] = Some(sample.achieved);
-            let label = m.label();
-            if !regenerated_targets.contains(&label) {
-                regenerated_targets.push(label);
-            }
-        } else if turned && !m.joint_target {
-            poses[m.motion] = Some(sample.desired);
-        }
-    }
+    let written_poses = WrittenPoses::of(&cal, &cad_path, &ends, program.motions.len());
     let correction_input = CorrectionInput {
         correction: &c,
         frames: &frames,
         robot: Some(&cell.robot),
     };
-    let corrected = match correct_motions_to_poses(
-        program,
-        input.mode,
-        correction_input,
-        input.correction,
-        &reached,
-        &poses,
-    ) {
-        Ok(c) => c,
-        Err(e) if !regenerated_targets.is_empty() => {
-            return Err(Error::RegeneratedNotWritable {
-                targets: regenerated_targets.join(", "),
-                reason: e.to_string(),
-            });
-        }
-        Err(e) if turned => {
-            return Err(Error::TurnNotWritable {
-                reason: e.to_string(),
-            });
-        }
-        Err(e) => return Err(e.into()),
-    };
+    let corrected = written_poses.correct(program, &input, correction_input, turned)?;
     let lines = line_verdicts(&cal.report, &cal.search.chosen, &cad_path);
     let moved = moved(&cad_path, &cal.waypoint_correction_m, &ends);
     let start = options
@@ -899,28 +724,9 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         "moved".into(),
         serde_json::to_value(moved).unwrap_or_default(),
     );
-    let files: Vec<&str> = corrected
-        .files
-        .iter()
-        .map(|f| f.file_name.as_str())
-        .collect();
     report.extra.insert(
         "written_program".into(),
-        serde_json::json!({
-            "files": files,
-            "mode": input.mode.as_str(),
-            "targets_changed": corrected.changed,
-            "tool_axis_turn_written": turned,
-            "regenerated_targets_written": regenerated_targets,
-            "checked_again": true,
-            "expected": written.expected,
-            "verdict": written.verdict,
-            "agrees": written.agrees,
-            "feasible": written.check.report.feasible,
-            "within_max_deviation": written.check.report.within_max_deviation,
-            "max_position_deviation_m": written.check.report.max_position_deviation_m,
-            "program_lines": written.check.lines,
-        }),
+        written_program_json(&corrected, input.mode, turned, &written_poses, &written),
     );
     let motion_bounds = motion_bounds(&corrected, &cad_path, &cal.assessment);
     Ok(ProgramCalibration {
@@ -932,6 +738,119 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         written,
         moved,
         motion_bounds,
+    })
+}
+
+/// What the corrected program is written with, per motion of the program (indexed like
+/// [`Program::motions`]).
+struct WrittenPoses {
+    /// The joints with which the check reaches the motion's end point (feasible ones only).
+    reached: Vec<Option<Vec<f64>>>,
+    /// The pose written where it differs from `C * V`: the pose checked when the tool was
+    /// turned, the pose reached where the path was regenerated (the regenerated joints reach
+    /// it exactly, so its configuration data come from them too).
+    poses: Vec<Option<Isometry3<f64>>>,
+    /// The labels of the targets written at a pose the regeneration reached, each once.
+    regenerated_targets: Vec<String>,
+}
+
+impl WrittenPoses {
+    /// The joints and poses of the calibration's check at the end point of every motion of
+    /// `cad_path` (`ends`: their waypoints); `n` is the program's number of motions.
+    fn of(cal: &Calibration, cad_path: &ProgramPath, ends: &[usize], n: usize) -> WrittenPoses {
+        let regen = &cal.search.chosen;
+        let verdict = regen.verdict();
+        let mut reached: Vec<Option<Vec<f64>>> = vec![None; n];
+        let mut poses: Vec<Option<Isometry3<f64>>> = vec![None; n];
+        let turned = cal.tool_axis.rotated();
+        let regenerated = !verdict.feasible && verdict.within_max_deviation;
+        let mut regenerated_targets: Vec<String> = Vec::new();
+        for (m, &w) in cad_path.motions.iter().zip(ends) {
+            let Some(&k) = regen.waypoint_samples.get(w) else {
+                continue;
+            };
+            let Some(sample) = regen.samples.get(k) else {
+                continue;
+            };
+            let moved_by_regeneration = regenerated && !m.joint_target && !sample.converged;
+            if verdict.waypoints.get(w).is_some_and(|v| v.feasible) || moved_by_regeneration {
+                reached[m.motion] = Some(regen.sample_joints(k).to_vec());
+            }
+            if moved_by_regeneration {
+                poses[m.motion] = Some(sample.achieved);
+                let label = m.label();
+                if !regenerated_targets.contains(&label) {
+                    regenerated_targets.push(label);
+                }
+            } else if turned && !m.joint_target {
+                poses[m.motion] = Some(sample.desired);
+            }
+        }
+        WrittenPoses {
+            reached,
+            poses,
+            regenerated_targets,
+        }
+    }
+
+    /// Corrects the program with these joints and poses; a correction that cannot be
+    /// written is [`Error::RegeneratedNotWritable`] when regenerated poses were to be
+    /// written, [`Error::TurnNotWritable`] when the tool was `turned` about its free axis.
+    fn correct(
+        &self,
+        program: &Program,
+        input: &ProgramInput<'_>,
+        correction_input: CorrectionInput<'_>,
+        turned: bool,
+    ) -> Result<Corrected> {
+        match correct_motions_to_poses(
+            program,
+            input.mode,
+            correction_input,
+            input.correction,
+            &self.reached,
+            &self.poses,
+        ) {
+            Ok(c) => Ok(c),
+            Err(e) if !self.regenerated_targets.is_empty() => Err(Error::RegeneratedNotWritable {
+                targets: self.regenerated_targets.join(", "),
+                reason: e.to_string(),
+            }),
+            Err(e) if turned => Err(Error::TurnNotWritable {
+                reason: e.to_string(),
+            }),
+            Err(e) => Err(e.into()),
+        }
+    }
+}
+
+/// `report.json` `written_program`: the files written, how, and the second check's verdict.
+fn written_program_json(
+    corrected: &Corrected,
+    mode: Mode,
+    turned: bool,
+    written_poses: &WrittenPoses,
+    written: &WrittenCheck,
+) -> serde_json::Value {
+    let files: Vec<&str> = corrected
+        .files
+        .iter()
+        .map(|f| f.file_name.as_str())
+        .collect();
+    serde_json::json!({
+        "files": files,
+        "mode": mode.as_str(),
+        "targets_changed": corrected.changed,
+        "tool_axis_turn_written": turned,
+        "regenerated_targets_written": written_poses.regenerated_targets,
+        "checked_again": true,
+        "expected": written.expected,
+        "verdict": written.verdict,
+        "agrees": written.agrees,
+        "feasible": written.check.report.feasible,
+        "within_max_deviation": written.check.report.within_max_deviation,
+        "max_position_deviation_m": written.check.report.max_position_deviation_m,
+        "program_lines": written.check.lines,
     })
 }
 
