@@ -206,117 +206,27 @@ pub fn solve<'py>(
     options: SolverOptions,
     parallel: bool,
 ) -> PyResult<IkResult> {
-    let rs = robot.inner();
-    let dof = rs.n_joints();
+    let dof = robot.inner().n_joints();
     let tview = targets.as_array();
     // Single target: the fast path, no GIL release, the cached solver.
     if matches!(tview.shape(), [4, 4] | [6]) {
         let target = convert::poses(&tview, "targets")?.poses[0];
-        let seed: Option<Vec<f64>> = match seeds {
-            None => None,
-            Some(s) => {
-                let sv = s.as_array();
-                match sv.shape() {
-                    [d] if *d == dof => Some(sv.iter().copied().collect()),
-                    [1, d] if *d == dof => Some(sv.iter().copied().collect()),
-                    shape => {
-                        return Err(error(format!(
-                            "seeds: expected shape ({dof},) for one target and this {dof}-joint robot, got {}",
-                            shape_str(shape)
-                        )));
-                    }
-                }
-            }
-        };
-        let mut cache = robot
-            .cache
-            .lock()
-            .map_err(|_| error("internal: solver cache poisoned"))?;
-        let s = cache.get(solver, &options, rs)?;
-        let sol = s
-            .attempt(&target, seed.as_deref())
-            .map_err(|e| row_error(true, 0, &e))?;
-        let name = s.name();
-        drop(cache);
-        return Ok(IkResult {
-            q: PyArray1::from_vec(py, sol.q).into_any().unbind(),
-            converged: sol
-                .converged
-                .into_pyobject(py)?
-                .to_owned()
-                .into_any()
-                .unbind(),
-            position_error_m: sol.position_error_m.into_pyobject(py)?.into_any().unbind(),
-            rotation_error_rad: sol
-                .rotation_error_rad
-                .into_pyobject(py)?
-                .into_any()
-                .unbind(),
-            iterations: sol.iterations.into_pyobject(py)?.into_any().unbind(),
-            restarts: sol.restarts.into_pyobject(py)?.into_any().unbind(),
-            solver: name,
-        });
+        return solve_single(robot, py, &target, seeds, solver, &options);
     }
     let poses = convert::poses(&tview, "targets")?.poses;
     let n = poses.len();
-    let seeds = match seeds {
-        None => Seeds::None,
-        Some(s) => {
-            let sv = s.as_array();
-            match sv.shape() {
-                [d] if *d == dof => Seeds::Shared(sv.iter().copied().collect()),
-                [m, d] if *m == n && *d == dof => Seeds::PerRow(sv.iter().copied().collect()),
-                shape => {
-                    return Err(error(format!(
-                        "seeds: expected shape ({n}, {dof}) (one seed per target) or ({dof},), got {}",
-                        shape_str(shape)
-                    )));
-                }
-            }
-        }
-    };
+    let seeds = batch_seeds(seeds, n, dof)?;
     let mut q = vec![0.0; n * dof];
     let mut rows = vec![Row::default(); n];
-    let threads = rayon::current_num_threads();
     let name = py.detach(|| -> PyResult<String> {
-        if !parallel || threads < 2 || n < PARALLEL_MIN_ROWS {
-            let mut cache = robot
-                .cache
-                .lock()
-                .map_err(|_| error("internal: solver cache poisoned"))?;
-            let s = cache.get(solver, &options, rs)?;
-            solve_rows(s.as_mut(), &poses, &seeds, 0, &mut q, &mut rows, dof)
-                .map_err(|(i, e)| row_error(false, i, &e))?;
-            return Ok(s.name());
-        }
-        // Chunks small enough to balance restarts of very different cost, large enough that
-        // building a solver per chunk does not count.
-        let chunk = n.div_ceil(threads * 8).max(8);
-        let first = make_solver(solver, rs, &options)
-            .map_err(|e| error(format!("solver '{solver}': {e}")))?;
-        let name = first.name();
-        let results: Vec<Result<(), (usize, IkError)>> = q
-            .par_chunks_mut(chunk * dof)
-            .zip(rows.par_chunks_mut(chunk))
-            .enumerate()
-            .map(|(c, (qc, rc))| {
-                let start = c * chunk;
-                let mut s = make_solver(solver, rs, &options).map_err(|e| (start, e))?;
-                solve_rows(
-                    s.as_mut(),
-                    &poses[start..start + rc.len()],
-                    &seeds,
-                    start,
-                    qc,
-                    rc,
-                    dof,
-                )
-            })
-            .collect();
-        if let Some(Err((i, e))) = results.into_iter().find(Result::is_err) {
-            return Err(row_error(false, i, &e));
-        }
-        Ok(name)
+        let batch = Batch {
+            robot,
+            solver,
+            options: &options,
+            poses: &poses,
+            seeds: &seeds,
+        };
+        batch.solve(&mut q, &mut rows, parallel)
     })?;
     let q = Array2::from_shape_vec((n, dof), q).map_err(|e| error(format!("internal: {e}")))?;
     Ok(IkResult {
@@ -338,6 +248,146 @@ pub fn solve<'py>(
             .unbind(),
         solver: name,
     })
+}
+
+/// One target solved on the calling thread with the `Robot`'s cached solver, from `seeds`
+/// ((dof,) or (1, dof)) when given; the result's fields are scalars and `q` is (dof,).
+fn solve_single(
+    robot: &Robot,
+    py: Python<'_>,
+    target: &Isometry3<f64>,
+    seeds: Option<&ArrayIn<'_>>,
+    solver: &str,
+    options: &SolverOptions,
+) -> PyResult<IkResult> {
+    let rs = robot.inner();
+    let dof = rs.n_joints();
+    let seed: Option<Vec<f64>> = match seeds {
+        None => None,
+        Some(s) => {
+            let sv = s.as_array();
+            match sv.shape() {
+                [d] if *d == dof => Some(sv.iter().copied().collect()),
+                [1, d] if *d == dof => Some(sv.iter().copied().collect()),
+                shape => {
+                    return Err(error(format!(
+                        "seeds: expected shape ({dof},) for one target and this {dof}-joint robot, got {}",
+                        shape_str(shape)
+                    )));
+                }
+            }
+        }
+    };
+    let mut cache = robot
+        .cache
+        .lock()
+        .map_err(|_| error("internal: solver cache poisoned"))?;
+    let s = cache.get(solver, options, rs)?;
+    let sol = s
+        .attempt(target, seed.as_deref())
+        .map_err(|e| row_error(true, 0, &e))?;
+    let name = s.name();
+    drop(cache);
+    Ok(IkResult {
+        q: PyArray1::from_vec(py, sol.q).into_any().unbind(),
+        converged: sol
+            .converged
+            .into_pyobject(py)?
+            .to_owned()
+            .into_any()
+            .unbind(),
+        position_error_m: sol.position_error_m.into_pyobject(py)?.into_any().unbind(),
+        rotation_error_rad: sol
+            .rotation_error_rad
+            .into_pyobject(py)?
+            .into_any()
+            .unbind(),
+        iterations: sol.iterations.into_pyobject(py)?.into_any().unbind(),
+        restarts: sol.restarts.into_pyobject(py)?.into_any().unbind(),
+        solver: name,
+    })
+}
+
+/// The seeds of a batch of `n` targets: none, one (dof,) seed shared by every row, or one
+/// per row (n, dof).
+fn batch_seeds(seeds: Option<&ArrayIn<'_>>, n: usize, dof: usize) -> PyResult<Seeds> {
+    Ok(match seeds {
+        None => Seeds::None,
+        Some(s) => {
+            let sv = s.as_array();
+            match sv.shape() {
+                [d] if *d == dof => Seeds::Shared(sv.iter().copied().collect()),
+                [m, d] if *m == n && *d == dof => Seeds::PerRow(sv.iter().copied().collect()),
+                shape => {
+                    return Err(error(format!(
+                        "seeds: expected shape ({n}, {dof}) (one seed per target) or ({dof},), got {}",
+                        shape_str(shape)
+                    )));
+                }
+            }
+        }
+    })
+}
+
+/// A batch of targets to solve with one solver name and options.
+struct Batch<'a> {
+    robot: &'a Robot,
+    solver: &'a str,
+    options: &'a SolverOptions,
+    poses: &'a [Isometry3<f64>],
+    seeds: &'a Seeds,
+}
+
+impl Batch<'_> {
+    /// Solves every row into `q` (rows of dof) and `rows`, and returns the solver's name: on
+    /// the calling thread with the cached solver when `parallel` is off, rayon has one
+    /// thread or the batch is small, else in chunks on rayon's pool with one solver per chunk.
+    /// Errors name the first failed row.
+    fn solve(&self, q: &mut [f64], rows: &mut [Row], parallel: bool) -> PyResult<String> {
+        let (robot, solver, options) = (self.robot, self.solver, self.options);
+        let rs = robot.inner();
+        let dof = rs.n_joints();
+        let n = self.poses.len();
+        let threads = rayon::current_num_threads();
+        if !parallel || threads < 2 || n < PARALLEL_MIN_ROWS {
+            let mut cache = robot
+                .cache
+                .lock()
+                .map_err(|_| error("internal: solver cache poisoned"))?;
+            let s = cache.get(solver, options, rs)?;
+            solve_rows(s.as_mut(), self.poses, self.seeds, 0, q, rows, dof)
+                .map_err(|(i, e)| row_error(false, i, &e))?;
+            return Ok(s.name());
+        }
+        // Chunks small enough to balance restarts of very different cost, large enough that
+        // building a solver per chunk does not count.
+        let chunk = n.div_ceil(threads * 8).max(8);
+        let first = make_solver(solver, rs, options)
+            .map_err(|e| error(format!("solver '{solver}': {e}")))?;
+        let name = first.name();
+        let results: Vec<Result<(), (usize, IkError)>> = q
+            .par_chunks_mut(chunk * dof)
+            .zip(rows.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(c, (qc, rc))| {
+                let start = c * chunk;
+                let mut s = make_solver(solver, rs, options).map_err(|e| (start, e))?;
+                solve_rows(
+                    s.as_mut(),
+                    &self.poses[start..start + rc.len()],
+                    self.seeds,
+                    start,
+                    qc,
+                    rc,
+                    dof,
+                )
+            })
+            .collect();
+        if let Some(Err((i, e))) = results.into_iter().find(Result::is_err) {
+            return Err(row_error(false, i, &e));
+        }
+        Ok(name)
+    }
 }
 
 /// Benchmark aid: solves every row in Rust on one thread, timing each solve alone with

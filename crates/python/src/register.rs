@@ -5,7 +5,8 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use robocal_registration::{
-    Base, FitOptions, FrameUncertainty, Method, Object, UncertaintyOptions, register as rs_register,
+    Base, Conditioning, FitOptions, FrameUncertainty, Method, Object, Polar, UncertaintyOptions,
+    register as rs_register,
 };
 
 use crate::convert::{self, ArrayIn};
@@ -124,58 +125,11 @@ pub fn register<'py>(
         },
     );
     let mut warnings: Vec<String> = d.warnings.iter().map(ToString::to_string).collect();
-    let (covariance, bounds, extrapolated, uncertainty_error) = match &uncertainty {
-        Ok(u) => {
-            warnings.extend(u.warnings.iter().map(ToString::to_string));
-            let c = u.covariance();
-            let cov = Array2::from_shape_fn((6, 6), |(i, j)| c[(i, j)]);
-            let per: Option<Vec<_>> = targets
-                .as_ref()
-                .map(|t| t.iter().map(|p| u.target(&p.coords)).collect());
-            (
-                Some(cov.into_pyarray(py).into_any().unbind()),
-                per.as_ref().map(|b| {
-                    PyArray1::from_iter(py, b.iter().map(|b| b.position_95_m))
-                        .into_any()
-                        .unbind()
-                }),
-                per.as_ref().map(|b| {
-                    PyArray1::from_iter(py, b.iter().map(|b| b.extrapolated))
-                        .into_any()
-                        .unbind()
-                }),
-                None,
-            )
-        }
-        Err(e) => (None, None, None, Some(e.to_string())),
-    };
+    let bars = ErrorBars::new(py, &uncertainty, targets.as_deref(), &mut warnings);
     let n = d.residuals.len();
     let residuals = Array2::from_shape_fn((n, 3), |(i, k)| d.residuals[i][k]);
-    let conditioning = PyDict::new(py);
-    let c = &d.conditioning;
-    conditioning.set_item(
-        "source_spread_m",
-        PyArray1::from_slice(py, &c.source_spread_m),
-    )?;
-    conditioning.set_item(
-        "target_spread_m",
-        PyArray1::from_slice(py, &c.target_spread_m),
-    )?;
-    conditioning.set_item("ratio", c.ratio)?;
-    conditioning.set_item("condition_number", c.condition_number)?;
-    let polar = PyDict::new(py);
-    let p = &fit.polar;
-    polar.set_item(
-        "rotation",
-        Array2::from_shape_fn((3, 3), |(r, k)| p.rotation.matrix()[(r, k)]).into_pyarray(py),
-    )?;
-    polar.set_item(
-        "singular_values",
-        PyArray1::from_slice(py, p.singular_values.as_slice()),
-    )?;
-    polar.set_item("determinant", p.determinant)?;
-    polar.set_item("orthonormality_error", p.orthonormality_error)?;
-    polar.set_item("distance_to_rotation", p.distance_to_rotation)?;
+    let conditioning = conditioning_dict(py, &d.conditioning)?;
+    let polar = polar_dict(py, &fit.polar)?;
     Ok(Registration {
         transform: convert::matrix4_to_py(py, &fit.transform.to_matrix4())
             .into_any()
@@ -197,18 +151,111 @@ pub fn register<'py>(
         warnings,
         conditioning: conditioning.into_any().unbind(),
         polar: polar.into_any().unbind(),
-        covariance,
-        sigma_m: uncertainty.as_ref().ok().map(FrameUncertainty::sigma_m),
-        sigma_source: uncertainty
-            .as_ref()
-            .ok()
-            .map(|u| u.sigma_source().as_str().to_string()),
-        rotation_95_rad: uncertainty
-            .as_ref()
-            .ok()
-            .map(|u| u.target(&Default::default()).rotation_95_rad),
-        target_bounds_m: bounds,
-        target_extrapolated: extrapolated,
-        uncertainty_error,
+        covariance: bars.covariance,
+        sigma_m: bars.sigma_m,
+        sigma_source: bars.sigma_source,
+        rotation_95_rad: bars.rotation_95_rad,
+        target_bounds_m: bars.bounds,
+        target_extrapolated: bars.extrapolated,
+        uncertainty_error: bars.uncertainty_error,
     })
+}
+
+/// The error bars of a fit as Python values (see [`Registration`]).
+struct ErrorBars {
+    /// The (6, 6) covariance of the frame.
+    covariance: Option<Py<PyAny>>,
+    /// The 95 % position bound of each target, (m,).
+    bounds: Option<Py<PyAny>>,
+    /// Whether each target is extrapolated, (m,).
+    extrapolated: Option<Py<PyAny>>,
+    /// The measurement sigma the covariance uses, m per coordinate.
+    sigma_m: Option<f64>,
+    /// Where the sigma comes from.
+    sigma_source: Option<String>,
+    /// The 95 % rotation bound of every pose moved by the fit, rad.
+    rotation_95_rad: Option<f64>,
+    /// Why there is no covariance.
+    uncertainty_error: Option<String>,
+}
+
+impl ErrorBars {
+    /// The covariance and the bounds of `targets` (base-frame points) from `uncertainty`,
+    /// whose warnings are added to `warnings`; or why there is none.
+    fn new(
+        py: Python<'_>,
+        uncertainty: &robocal_registration::Result<FrameUncertainty>,
+        targets: Option<&[nalgebra::Point3<f64>]>,
+        warnings: &mut Vec<String>,
+    ) -> ErrorBars {
+        match uncertainty {
+            Ok(u) => {
+                warnings.extend(u.warnings.iter().map(ToString::to_string));
+                let c = u.covariance();
+                let cov = Array2::from_shape_fn((6, 6), |(i, j)| c[(i, j)]);
+                let per: Option<Vec<_>> =
+                    targets.map(|t| t.iter().map(|p| u.target(&p.coords)).collect());
+                ErrorBars {
+                    covariance: Some(cov.into_pyarray(py).into_any().unbind()),
+                    bounds: per.as_ref().map(|b| {
+                        PyArray1::from_iter(py, b.iter().map(|b| b.position_95_m))
+                            .into_any()
+                            .unbind()
+                    }),
+                    extrapolated: per.as_ref().map(|b| {
+                        PyArray1::from_iter(py, b.iter().map(|b| b.extrapolated))
+                            .into_any()
+                            .unbind()
+                    }),
+                    sigma_m: Some(u.sigma_m()),
+                    sigma_source: Some(u.sigma_source().as_str().to_string()),
+                    rotation_95_rad: Some(u.target(&Default::default()).rotation_95_rad),
+                    uncertainty_error: None,
+                }
+            }
+            Err(e) => ErrorBars {
+                covariance: None,
+                bounds: None,
+                extrapolated: None,
+                sigma_m: None,
+                sigma_source: None,
+                rotation_95_rad: None,
+                uncertainty_error: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+/// `Registration.conditioning`: the spreads of the point sets, their ratio and the
+/// condition number.
+fn conditioning_dict<'py>(py: Python<'py>, c: &Conditioning) -> PyResult<Bound<'py, PyDict>> {
+    let conditioning = PyDict::new(py);
+    conditioning.set_item(
+        "source_spread_m",
+        PyArray1::from_slice(py, &c.source_spread_m),
+    )?;
+    conditioning.set_item(
+        "target_spread_m",
+        PyArray1::from_slice(py, &c.target_spread_m),
+    )?;
+    conditioning.set_item("ratio", c.ratio)?;
+    conditioning.set_item("condition_number", c.condition_number)?;
+    Ok(conditioning)
+}
+
+/// `Registration.polar`: the polar decomposition of the fit's linear part.
+fn polar_dict<'py>(py: Python<'py>, p: &Polar) -> PyResult<Bound<'py, PyDict>> {
+    let polar = PyDict::new(py);
+    polar.set_item(
+        "rotation",
+        Array2::from_shape_fn((3, 3), |(r, k)| p.rotation.matrix()[(r, k)]).into_pyarray(py),
+    )?;
+    polar.set_item(
+        "singular_values",
+        PyArray1::from_slice(py, p.singular_values.as_slice()),
+    )?;
+    polar.set_item("determinant", p.determinant)?;
+    polar.set_item("orthonormality_error", p.orthonormality_error)?;
+    polar.set_item("distance_to_rotation", p.distance_to_rotation)?;
+    Ok(polar)
 }

@@ -76,6 +76,44 @@ fn pose_arg(a: Option<ArrayIn<'_>>, what: &str) -> PyResult<Option<Isometry3<f64
     Ok(p.poses.into_iter().next())
 }
 
+/// `limits` of a DH robot: (n, 2), lower and upper per joint (rad or m).
+fn limits_arg(limits: Option<&ArrayIn<'_>>, n: usize) -> PyResult<Option<Vec<(f64, f64)>>> {
+    let Some(l) = limits else { return Ok(None) };
+    let l = l.as_array();
+    match l.shape() {
+        [m, 2] if *m == n => Ok(Some((0..n).map(|i| (l[[i, 0]], l[[i, 1]])).collect())),
+        shape => Err(error(format!(
+            "limits: expected shape ({n}, 2) (lower, upper per joint, rad or m), got {}",
+            shape_str(shape)
+        ))),
+    }
+}
+
+/// `kinds` of a DH robot: one letter per joint, R revolute or P prismatic (default all
+/// revolute).
+fn kinds_arg(kinds: Option<&str>, n: usize) -> PyResult<Vec<JointKind>> {
+    let Some(k) = kinds else {
+        return Ok(vec![JointKind::Revolute; n]);
+    };
+    if k.chars().count() != n {
+        return Err(error(format!(
+            "kinds: expected {n} letters (R revolute, P prismatic), got '{k}'"
+        )));
+    }
+    k.chars()
+        .enumerate()
+        .map(|(i, c)| match c {
+            'R' | 'r' => Ok(JointKind::Revolute),
+            'P' | 'p' => Ok(JointKind::Prismatic),
+            other => Err(error(format!(
+                "kinds[{i}]: '{other}' is neither R (revolute) nor P (prismatic)"
+            ))),
+        })
+        .collect()
+}
+
+/// A robot from a DH table (n, 4): `a, alpha, d, theta` per joint (m, rad, m, rad), with
+/// optional limits, joint kinds and names, base and tool.
 #[allow(clippy::too_many_arguments)]
 fn dh_robot(
     convention: DhConvention,
@@ -97,41 +135,8 @@ fn dh_robot(
             )));
         }
     };
-    let lim: Option<Vec<(f64, f64)>> = match &limits {
-        None => None,
-        Some(l) => {
-            let l = l.as_array();
-            match l.shape() {
-                [m, 2] if *m == n => Some((0..n).map(|i| (l[[i, 0]], l[[i, 1]])).collect()),
-                shape => {
-                    return Err(error(format!(
-                        "limits: expected shape ({n}, 2) (lower, upper per joint, rad or m), got {}",
-                        shape_str(shape)
-                    )));
-                }
-            }
-        }
-    };
-    let kinds: Vec<JointKind> = match kinds {
-        None => vec![JointKind::Revolute; n],
-        Some(k) => {
-            if k.chars().count() != n {
-                return Err(error(format!(
-                    "kinds: expected {n} letters (R revolute, P prismatic), got '{k}'"
-                )));
-            }
-            k.chars()
-                .enumerate()
-                .map(|(i, c)| match c {
-                    'R' | 'r' => Ok(JointKind::Revolute),
-                    'P' | 'p' => Ok(JointKind::Prismatic),
-                    other => Err(error(format!(
-                        "kinds[{i}]: '{other}' is neither R (revolute) nor P (prismatic)"
-                    ))),
-                })
-                .collect::<PyResult<_>>()?
-        }
-    };
+    let lim = limits_arg(limits.as_ref(), n)?;
+    let kinds = kinds_arg(kinds, n)?;
     if let Some(names) = &joint_names
         && names.len() != n
     {

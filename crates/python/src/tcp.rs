@@ -88,49 +88,10 @@ fn poses_from_arrays(
 ) -> PyResult<TcpPoses> {
     let (readings, joint_count, source) = match (joints, flange_poses) {
         (Some(q), None) => {
-            let Some(robot) = robot else {
-                return Err(error(
-                    "joints: a robot is needed to turn joint readings into flange poses",
-                ));
-            };
-            let dof = robot.inner().n_joints();
-            let (flat, n, _) = convert::joint_rows(&q.as_array(), dof, "joints")?;
-            let rows: Vec<FlangeReading> = flat
-                .chunks(dof)
-                .map(|r| FlangeReading::Joints(r.iter().map(|v| v * angle).collect()))
-                .collect();
-            if rows.len() != n {
-                return Err(error("joints: expected (n, dof) joint readings"));
-            }
+            let (rows, dof) = joint_readings(q, robot, angle)?;
             (rows, Some(dof), "joints")
         }
-        (None, Some(p)) => {
-            let view = p.as_array();
-            let poses = match view.shape() {
-                [_, 6] => view
-                    .outer_iter()
-                    .enumerate()
-                    .map(|(i, r)| {
-                        convert::pose_from_xyzrpy_checked(
-                            [r[0], r[1], r[2], r[3] * angle, r[4] * angle, r[5] * angle],
-                            &format!("flange_poses[{i}]"),
-                        )
-                    })
-                    .collect::<PyResult<Vec<Isometry3<f64>>>>()?,
-                [_, 4, 4] => convert::poses(&view, "flange_poses")?.poses,
-                shape => {
-                    return Err(error(format!(
-                        "flange_poses: expected shape (n, 4, 4) or (n, 6), got {}",
-                        convert::shape_str(shape)
-                    )));
-                }
-            };
-            (
-                poses.into_iter().map(FlangeReading::Pose).collect(),
-                None,
-                "flange_poses",
-            )
-        }
+        (None, Some(p)) => (flange_readings(p, angle)?, None, "flange_poses"),
         _ => {
             return Err(error(
                 "give the poses one way: a poses file, joints (n, dof) or flange_poses \
@@ -174,6 +135,56 @@ fn poses_from_arrays(
             .collect(),
         joint_count,
     })
+}
+
+/// Joint readings (n, dof) of `robot`, angles scaled to SI by `angle`, and the robot's
+/// number of joints.
+fn joint_readings(
+    q: &ArrayIn<'_>,
+    robot: Option<&Robot>,
+    angle: f64,
+) -> PyResult<(Vec<FlangeReading>, usize)> {
+    let Some(robot) = robot else {
+        return Err(error(
+            "joints: a robot is needed to turn joint readings into flange poses",
+        ));
+    };
+    let dof = robot.inner().n_joints();
+    let (flat, n, _) = convert::joint_rows(&q.as_array(), dof, "joints")?;
+    let rows: Vec<FlangeReading> = flat
+        .chunks(dof)
+        .map(|r| FlangeReading::Joints(r.iter().map(|v| v * angle).collect()))
+        .collect();
+    if rows.len() != n {
+        return Err(error("joints: expected (n, dof) joint readings"));
+    }
+    Ok((rows, dof))
+}
+
+/// Flange poses, (n, 4, 4) matrices or (n, 6) `x, y, z, roll, pitch, yaw` rows (m, the
+/// angles scaled to SI by `angle`).
+fn flange_readings(p: &ArrayIn<'_>, angle: f64) -> PyResult<Vec<FlangeReading>> {
+    let view = p.as_array();
+    let poses = match view.shape() {
+        [_, 6] => view
+            .outer_iter()
+            .enumerate()
+            .map(|(i, r)| {
+                convert::pose_from_xyzrpy_checked(
+                    [r[0], r[1], r[2], r[3] * angle, r[4] * angle, r[5] * angle],
+                    &format!("flange_poses[{i}]"),
+                )
+            })
+            .collect::<PyResult<Vec<Isometry3<f64>>>>()?,
+        [_, 4, 4] => convert::poses(&view, "flange_poses")?.poses,
+        shape => {
+            return Err(error(format!(
+                "flange_poses: expected shape (n, 4, 4) or (n, 6), got {}",
+                convert::shape_str(shape)
+            )));
+        }
+    };
+    Ok(poses.into_iter().map(FlangeReading::Pose).collect())
 }
 
 fn result(py: Python<'_>, c: &ToolCalibration) -> TcpResult {
