@@ -1,6 +1,7 @@
 //! Argument parsing shared by the subcommands: robots, joint lists, units, poses.
 
 use anyhow::{Context, Result, bail};
+use robocal_io::PathFrame;
 use robocal_kinematics::{
     ChainSelection, Robot,
     nalgebra::{Isometry3, Point3},
@@ -28,6 +29,55 @@ impl ChainArgs {
             tip_link: self.tip_link.clone(),
         }
     }
+}
+
+/// `--tool`: the tool (flange to TCP), declared here once for every subcommand that takes
+/// one and parsed in one place ([`ToolArg::tool`]). A subcommand whose default differs says
+/// so in its help (`#[command(mut_arg("tool", ...))]`).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ToolArg {
+    /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    pub tool: Option<String>,
+}
+
+impl ToolArg {
+    /// Whether `--tool` was given.
+    pub fn is_given(&self) -> bool {
+        self.tool.is_some()
+    }
+
+    /// The tool `flange_from_tcp` (x,y,z in mm, u,v,w in degrees, R = Rz(w) Ry(v) Rx(u)),
+    /// `None` without `--tool`.
+    ///
+    /// # Errors
+    /// Not six finite numbers (the error names `--tool` and the entry).
+    pub fn tool(&self) -> Result<Option<Isometry3<f64>>> {
+        self.tool
+            .as_deref()
+            .map(|t| parse_pose("--tool", t, LengthUnit::Mm, AngleUnit::Deg))
+            .transpose()
+    }
+}
+
+/// `--path-frame`: the frame a path's poses are given in, declared here once for every
+/// subcommand that reads a path (`check`, `regenerate`, `calibrate`, `transform`; each says
+/// its default in its help).
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct PathFrameArg {
+    /// Frame of the path: base (robot base frame; the default, or the cell's `path_frame`) or
+    /// object (the work object's frame, placed by the cell's `base_from_object`; needs --cell).
+    #[arg(long, value_parser = path_frame_parser())]
+    pub path_frame: Option<PathFrame>,
+}
+
+/// `--path-frame`: every [`PathFrame`].
+fn path_frame_parser() -> impl clap::builder::TypedValueParser<Value = PathFrame> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(
+        [PathFrame::Base, PathFrame::Object].map(PathFrame::as_str),
+    )
+    .try_map(|name| name.parse::<PathFrame>())
 }
 
 /// A built-in name (`indy7`, `ur5e`, `puma560`, `panda`) or a `.toml` / `.urdf` file, on the

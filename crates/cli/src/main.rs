@@ -8,6 +8,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+#[macro_use]
+mod stdout;
+
 mod cmd;
 mod common;
 mod human;
@@ -52,70 +55,27 @@ enum Command {
     Program(cmd::program::Args),
 }
 
-/// The message the standard library panics with when `print!` cannot write to stdout.
-const STDOUT_FAILURE: &str = "failed printing to stdout";
-
-/// Installs a panic hook that keeps a failed write to stdout quiet (it is handled in
-/// [`main`]) and leaves every other panic to the default hook.
-fn install_stdout_hook() {
-    let default = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let message = panic_message(info.payload());
-        if !message.is_some_and(|m| m.starts_with(STDOUT_FAILURE)) {
-            default(info);
-        }
-    }));
-}
-
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> Option<&str> {
-    payload
-        .downcast_ref::<String>()
-        .map(String::as_str)
-        .or_else(|| payload.downcast_ref::<&str>().copied())
-}
-
-/// The exit of a run whose output could not be written: quiet on a closed pipe (the reader,
-/// e.g. `head`, has what it wanted), an error naming the cause otherwise.
-fn stdout_failure(message: &str) -> ExitCode {
-    if message.contains("Broken pipe") || message.contains("os error 32") {
-        ExitCode::SUCCESS
-    } else {
-        let cause = message
-            .trim_start_matches(STDOUT_FAILURE)
-            .trim_start_matches(':');
-        eprintln!("error: writing to stdout:{cause}");
-        ExitCode::from(2)
-    }
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    install_stdout_hook();
-    match std::panic::catch_unwind(move || run(cli)) {
-        Ok(code) => {
-            use std::io::Write as _;
-            match std::io::stdout().flush() {
-                Ok(()) => code,
-                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: writing to stdout: {e}");
-                    ExitCode::from(2)
-                }
-            }
-        }
-        Err(payload) => match panic_message(payload.as_ref()) {
-            Some(m) if m.starts_with(STDOUT_FAILURE) => stdout_failure(m),
-            _ => std::panic::resume_unwind(payload),
-        },
-    }
-}
-
-fn run(cli: Cli) -> ExitCode {
     // Temporary outputs are removed if the run is interrupted (SIGINT, SIGTERM, SIGHUP).
     if let Err(err) = robocal_io::install_signal_cleanup() {
         eprintln!("warning: {err}");
     }
-    let result = match cli.command {
+    // What is still buffered goes out before the exit, so that a failure to write it is
+    // reported like any other.
+    let result = run(cli.command).and_then(|code| {
+        stdout::flush()?;
+        Ok(code)
+    });
+    match result {
+        Ok(code) => code,
+        Err(err) => exit_on_error(&err),
+    }
+}
+
+/// Runs the subcommand.
+fn run(command: Command) -> anyhow::Result<ExitCode> {
+    match command {
         Command::Fk(args) => cmd::fk::run(args),
         Command::Manip(args) => cmd::manip::run(args),
         Command::Ik(args) => cmd::ik::run(args),
@@ -128,16 +88,33 @@ fn run(cli: Cli) -> ExitCode {
         Command::Transform(args) => cmd::transform::run(args),
         Command::Compose(args) => cmd::compose::run(args),
         Command::Program(args) => cmd::program::run(args),
-    };
-    match result {
-        Ok(code) => code,
-        Err(err) => {
-            eprintln!("error: {err:#}");
-            if cmd::check::is_infeasibility(&err) {
-                ExitCode::from(cmd::check::EXIT_INFEASIBLE)
-            } else {
-                ExitCode::from(2)
-            }
-        }
+    }
+}
+
+/// Reports a failed run on stderr and gives its exit status: a failed write to stdout as
+/// [`stdout_failure`] says, an infeasible path 1, anything else 2.
+fn exit_on_error(err: &anyhow::Error) -> ExitCode {
+    if let Some(e) = err
+        .chain()
+        .find_map(|e| e.downcast_ref::<stdout::StdoutError>())
+    {
+        return stdout_failure(e);
+    }
+    eprintln!("error: {err:#}");
+    if cmd::check::is_infeasibility(err) {
+        ExitCode::from(cmd::check::EXIT_INFEASIBLE)
+    } else {
+        ExitCode::from(2)
+    }
+}
+
+/// The exit of a run whose output could not be written: quiet on a closed pipe (the reader,
+/// e.g. `head`, has what it wanted), an error naming the cause otherwise.
+fn stdout_failure(e: &stdout::StdoutError) -> ExitCode {
+    if e.is_closed_pipe() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
     }
 }

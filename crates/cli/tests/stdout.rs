@@ -53,6 +53,35 @@ fn a_closed_pipe_ends_the_run_quietly() {
 }
 
 #[test]
+fn a_closed_pipe_ends_a_table_written_piece_by_piece_quietly() {
+    let dir = TempDir::new("closed-pipe-table");
+    let file = dir.path("big.script");
+    std::fs::write(&file, big_program(20_000)).unwrap();
+    // The table of `program show` is written line by line through a buffer, not in one print.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_robocal"))
+        .args(["program", "show", "--program", s(&file)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 100];
+    stdout.read_exact(&mut first).unwrap();
+    drop(stdout);
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(String::from_utf8_lossy(&first).starts_with("urscript program: "));
+    assert_eq!(status.code(), Some(0), "{err}");
+    assert!(err.is_empty(), "nothing on stderr: {err}");
+}
+
+#[test]
 fn a_full_device_is_an_error_naming_stdout() {
     let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
         eprintln!("no /dev/full here; skipped");

@@ -22,7 +22,7 @@ use super::check::{
     CheckOptions, EXIT_INFEASIBLE, EXIT_REGENERATED, exit_code, mode_parser, read_path,
 };
 use super::register::read_pairs;
-use crate::common::warn_beyond_reach;
+use crate::common::{ChainArgs, PathFrameArg, warn_beyond_reach};
 use crate::human::{HumanReport, add_human_outputs, registration_summary};
 
 /// Residual RMS of the point pairs above which the report advises re-measuring, m (0.5 mm:
@@ -91,6 +91,15 @@ the check); 1 infeasible (also an unreachable first waypoint); 2 bad input.";
 /// Arguments of `robocal calibrate` (see [`CELL_HELP`]).
 #[derive(Debug, clap::Args)]
 #[command(after_help = CELL_HELP)]
+#[command(mut_arg("path_frame", |a| a.help(
+    "Frame of the path: base or object (overrides the cell's `path_frame`; default base)"
+)))]
+#[command(mut_arg("base_link", |a| a.help(
+    "First link of the robot's chain in a URDF (overrides the cell's `base_link`)"
+)))]
+#[command(mut_arg("tip_link", |a| a.help(
+    "Last link of the robot's chain in a URDF (overrides the cell's `tip_link`)"
+)))]
 pub struct Args {
     /// Cell file (TOML), see above.
     #[arg(long)]
@@ -101,15 +110,10 @@ pub struct Args {
     /// The path CSV (instead of the cell's `program` or `path`).
     #[arg(long)]
     path: Option<PathBuf>,
-    /// Frame of the path: base or object (overrides the cell's `path_frame`; default base).
-    #[arg(long, value_parser = ["base", "object"])]
-    path_frame: Option<String>,
-    /// First link of the robot's chain in a URDF (overrides the cell's `base_link`).
-    #[arg(long)]
-    base_link: Option<String>,
-    /// Last link of the robot's chain in a URDF (overrides the cell's `tip_link`).
-    #[arg(long)]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    path_frame: PathFrameArg,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// A robot program (URScript, KRL .src, RAPID .mod, Fanuc .ls) instead of the cell's:
     /// its motions (robot base frame, CAD cell) are checked after the correction, verdicts are
     /// reported per program line, and the corrected program is written into --out.
@@ -165,14 +169,10 @@ struct Run<'a> {
 /// [`robocal::calibrate_program`] or [`robocal::calibrate_with_progress`], writes the outputs
 /// and prints the summary.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let path_frame: Option<PathFrame> = match &args.path_frame {
-        Some(f) => Some(f.parse().map_err(anyhow::Error::msg)?),
-        None => None,
-    };
     let overrides = CellOverrides {
-        base_link: args.base_link.clone(),
-        tip_link: args.tip_link.clone(),
-        path_frame,
+        base_link: args.chain.base_link.clone(),
+        tip_link: args.chain.tip_link.clone(),
+        path_frame: args.path_frame.path_frame,
         pairs: args.pairs.clone(),
         path: args.path.clone(),
         program: args.program.clone(),
@@ -215,7 +215,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         && !args.check.quiet
         && !args.json
     {
-        print!("{}", tool.summary());
+        out!("{}", tool.summary())?;
     }
     let run = Run {
         args: &args,
@@ -235,17 +235,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
 }
 
 impl Run<'_> {
-    fn registration_line(&self, cal: &robocal::Calibration) {
+    fn registration_line(&self, cal: &robocal::Calibration) -> Result<()> {
         if self.talk {
             let fit = &cal.registration;
-            println!(
+            outln!(
                 "registered the real work object ({}, {} pairs): residual RMS {:.3} mm, max {:.3} mm",
                 fit.method,
                 self.pairs.len(),
                 fit.diagnostics.rms_m * 1e3,
                 fit.diagnostics.max_m * 1e3
-            );
+            )?;
         }
+        Ok(())
     }
 
     fn human<'a>(
@@ -295,15 +296,16 @@ impl Run<'_> {
         }
     }
 
-    fn frame_lines(&self, cal: &robocal::Calibration) {
-        println!(
+    fn frame_lines(&self, cal: &robocal::Calibration) -> Result<()> {
+        outln!(
             "  path frame: {} ({})",
             cal.path_frame.as_str(),
             match cal.path_frame {
                 PathFrame::Base => "corrected by C = base_from_real * inverse(base_from_virtual)",
                 PathFrame::Object => "placed by base_from_real",
             }
-        );
+        )?;
+        Ok(())
     }
 
     /// Calibrates a path CSV.
@@ -349,7 +351,7 @@ impl Run<'_> {
                 self.pairs_file.display()
             )
         })?;
-        self.registration_line(&cal);
+        self.registration_line(&cal)?;
         let cad = object_path.transformed(&to_base);
         let human = self.human(&cal, &cad, None);
         let mut set = outputs(&cal.search.chosen, &cal.report, &cell.robot, self.units);
@@ -357,17 +359,17 @@ impl Run<'_> {
         add_human_outputs(&mut set, &human)?;
         set.write_atomically(&self.args.out)?;
         if self.args.json {
-            println!("{}", cal.report.to_json());
+            outln!("{}", cal.report.to_json())?;
         } else if self.talk {
-            println!(
+            outln!(
                 "Calibration moved the program by up to {:.2} mm (real vs CAD work object).",
                 cal.max_waypoint_correction_m() * 1e3
-            );
-            self.frame_lines(&cal);
-            print!("{}", cal.report.summary());
+            )?;
+            self.frame_lines(&cal)?;
+            out!("{}", cal.report.summary())?;
             let label = |w: usize| format!("point {}", w + 1);
-            print!("{}", robocal::uncertainty::summary(&cal.assessment, &label));
-            println!("  outputs written to {}", self.args.out.display());
+            out!("{}", robocal::uncertainty::summary(&cal.assessment, &label))?;
+            outln!("  outputs written to {}", self.args.out.display())?;
         }
         Ok(exit_code(&cal.report))
     }
@@ -409,15 +411,35 @@ impl Run<'_> {
                 eprintln!("warning: {w}");
             }
         }
-        self.registration_line(cal);
+        self.registration_line(cal)?;
         let labels = result.cad_path.waypoint_labels();
-        let cad = result.cad_path.path.clone();
-        let human = self.human(cal, &cad, Some(labels.clone()));
         let code = exit_code(&cal.report);
         let usable = code == ExitCode::SUCCESS || code == ExitCode::from(EXIT_REGENERATED);
-        // The corrected program is written when its own check agrees with the first one; where
-        // that check is infeasible (exit 1) it is written for the reachable part and marked not
-        // runnable as is.
+        let report = self.write_program_outputs(&result, &labels, usable)?;
+        if self.args.json {
+            outln!("{}", report.to_json())?;
+        } else if self.talk {
+            self.program_summary(&result, &program, &labels)?;
+        }
+        Ok(self.program_exit(&result, code, usable))
+    }
+
+    /// Writes the outputs of a program's calibration into `--out`, all or nothing: the
+    /// check's files with the correction verdicts in `report.json`, the human report, the
+    /// cell's path CSV moved the same way (a cross-check), and the corrected program when its
+    /// own check agrees with the first one (where that check is infeasible it is written for
+    /// the reachable part and marked not runnable as is; `usable`: the first check's exit is 0
+    /// or 3). Returns the `report.json` written.
+    fn write_program_outputs(
+        &self,
+        result: &robocal::ProgramCalibration,
+        labels: &[String],
+        usable: bool,
+    ) -> Result<robocal_io::Report> {
+        let cell = &self.loaded.cell;
+        let cal = &result.calibration;
+        let cad = result.cad_path.path.clone();
+        let human = self.human(cal, &cad, Some(labels.to_vec()));
         let write_program = result.written.agrees;
         // One correction verdict per motion, in file order, beside the check's report.
         let mut report = cal.report.clone();
@@ -439,7 +461,6 @@ impl Run<'_> {
                 self.units,
             );
         }
-        let written = &result.written;
         if write_program {
             for f in &result.corrected.files {
                 if set.get(&f.file_name).is_some() {
@@ -452,11 +473,20 @@ impl Run<'_> {
             }
         }
         set.write_atomically(&self.args.out)?;
-        if self.args.json {
-            println!("{}", report.to_json());
-        } else if self.talk {
-            self.program_summary(&result, &program, &labels)?;
-        }
+        Ok(report)
+    }
+
+    /// The exit of a program's calibration (`code`: the first check's): 1 with an error when
+    /// the written program does worse than the first check (it was not written), a warning
+    /// when it was written but is not runnable as is, 4 for a usable program with a motion in
+    /// scope not corrected exactly.
+    fn program_exit(
+        &self,
+        result: &robocal::ProgramCalibration,
+        code: ExitCode,
+        usable: bool,
+    ) -> ExitCode {
+        let written = &result.written;
         if !written.agrees {
             let at = written.first_problem().map_or(String::new(), |l| {
                 format!(" (first at {})", l.motion.label())
@@ -468,9 +498,9 @@ impl Run<'_> {
                 written.verdict.as_str(),
                 written.expected.as_str()
             );
-            return Ok(ExitCode::from(EXIT_INFEASIBLE));
+            return ExitCode::from(EXIT_INFEASIBLE);
         }
-        if write_program && !usable && !self.args.check.quiet {
+        if !usable && !self.args.check.quiet {
             eprintln!(
                 "warning: the corrected program in {} is NOT runnable as is: checked as written it \
                  is {} (report.json `written_program` has the per-line verdicts)",
@@ -481,9 +511,9 @@ impl Run<'_> {
         if !result.corrected.fully_corrected() && usable {
             // Written, but a motion in scope is not corrected exactly: the verdicts say which
             // (0 and 3 are kept for fully corrected programs).
-            return Ok(ExitCode::from(super::program::EXIT_PARTLY_CORRECTED));
+            return ExitCode::from(super::program::EXIT_PARTLY_CORRECTED);
         }
-        Ok(code)
+        code
     }
 }
 
@@ -498,29 +528,29 @@ impl Run<'_> {
         labels: &[String],
     ) -> Result<()> {
         let cal = &result.calibration;
-        print!("{}", super::program::verdict_summary(&result.corrected));
-        print!("{}", robocal::program::line_table(&result.lines));
+        out!("{}", super::program::verdict_summary(&result.corrected))?;
+        out!("{}", robocal::program::line_table(&result.lines))?;
         let dialect = robocal::programs::dialect_by_name(program.dialect)?;
         let c = super::program::rigid_of(&cal.base_correction)?;
-        println!(
+        outln!(
             "correction C in {} notation: {}",
             program.dialect,
             dialect.notation(&c)
-        );
+        )?;
         for n in &result.corrected.notes {
-            println!("{}:{}: {}", n.file, n.line, n.message);
+            outln!("{}:{}: {}", n.file, n.line, n.message)?;
         }
-        println!("{}", result.moved.summary());
-        print!("{}", cal.report.summary_named(labels));
+        outln!("{}", result.moved.summary())?;
+        out!("{}", cal.report.summary_named(labels))?;
         let label = |w: usize| {
             labels
                 .get(w)
                 .cloned()
                 .unwrap_or_else(|| format!("point {}", w + 1))
         };
-        print!("{}", robocal::uncertainty::summary(&cal.assessment, &label));
-        println!("{}", written_line(result));
-        println!("  outputs written to {}", self.args.out.display());
+        out!("{}", robocal::uncertainty::summary(&cal.assessment, &label))?;
+        outln!("{}", written_line(result))?;
+        outln!("  outputs written to {}", self.args.out.display())?;
         Ok(())
     }
 }

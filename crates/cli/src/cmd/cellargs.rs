@@ -11,8 +11,7 @@ use robocal_kinematics::{Robot, nalgebra::Isometry3};
 use robocal_pathregen::{Path, Waypoint};
 
 use super::check::{CheckOptions, read_path};
-use crate::common::{ChainArgs, parse_pose};
-use robocal_kinematics::pose::{AngleUnit, LengthUnit};
+use crate::common::{ChainArgs, PathFrameArg, ToolArg};
 
 /// `--cell` and `--path-frame`.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -22,10 +21,8 @@ pub struct CellArgs {
     /// checked as programmed (the CAD cell): no registration, no correction.
     #[arg(long, value_name = "FILE")]
     pub cell: Option<PathBuf>,
-    /// Frame of the path: base (robot base frame; the default, or the cell's `path_frame`) or
-    /// object (the work object's frame, placed by the cell's `base_from_object`; needs --cell).
-    #[arg(long, value_parser = ["base", "object"])]
-    pub path_frame: Option<String>,
+    #[command(flatten)]
+    pub frame: PathFrameArg,
 }
 
 /// What `check` and `regenerate` run on.
@@ -55,12 +52,12 @@ pub struct Setup {
 }
 
 /// The flags of `check` and `regenerate` that a cell's fields stand in for.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct Flags<'a> {
     /// `--robot`.
     pub robot: Option<&'a str>,
     /// `--tool`.
-    pub tool: Option<&'a str>,
+    pub tool: &'a ToolArg,
     /// `--path`.
     pub path: Option<&'a FsPath>,
     /// `--program` (`check` only).
@@ -75,48 +72,10 @@ impl CellArgs {
     /// Neither --robot nor --cell, a bad cell file or robot, `--path-frame object` without a
     /// cell, bad --tool or --start-joints.
     pub fn setup(&self, flags: Flags<'_>, chain: &ChainArgs, opts: &CheckOptions) -> Result<Setup> {
-        let tool = match flags.tool {
-            Some(t) => Some(parse_pose("--tool", t, LengthUnit::Mm, AngleUnit::Deg)?),
-            None => None,
-        };
-        let frame_flag: Option<PathFrame> = match &self.path_frame {
-            Some(f) => Some(f.parse().map_err(anyhow::Error::msg)?),
-            None => None,
-        };
+        let tool = flags.tool.tool()?;
+        let frame_flag = self.frame.path_frame;
         let Some(cell_file) = &self.cell else {
-            let Some(robot) = flags.robot else {
-                bail!("give --robot or --cell");
-            };
-            if frame_flag == Some(PathFrame::Object) {
-                bail!(
-                    "--path-frame object needs --cell: its base_from_object places the \
-                     work-object frame in the robot base frame"
-                );
-            }
-            let robot_spec = robot;
-            let mut robot = crate::common::load_robot(robot, chain)?;
-            if let Some(t) = tool {
-                robot = robot.with_tool(t)?;
-            }
-            let start = opts.start(&robot)?;
-            let inputs = flags
-                .path
-                .into_iter()
-                .chain(flags.program)
-                .map(FsPath::to_path_buf)
-                .chain([robot_spec.into()]);
-            return Ok(Setup {
-                robot,
-                has_tool: tool.is_some(),
-                path_file: flags.path.map(FsPath::to_path_buf),
-                program_file: flags.program.map(FsPath::to_path_buf),
-                start,
-                path_frame: PathFrame::Base,
-                base_from_object: None,
-                tool_axis_free: false,
-                inputs: inputs.collect(),
-                w0: None,
-            });
+            return setup_without_cell(flags, chain, opts, tool, frame_flag);
         };
         let overrides = CellOverrides {
             robot: flags.robot.map(str::to_string),
@@ -161,6 +120,53 @@ impl CellArgs {
             w0: loaded.spec.w0,
         })
     }
+}
+
+/// The set-up without a cell: `--robot` (with the chain links and `tool`, the parsed
+/// `--tool`) in the robot base frame; `frame_flag` (`--path-frame`) may not be `object`.
+///
+/// # Errors
+/// No --robot, `--path-frame object`, a bad robot or --start-joints.
+fn setup_without_cell(
+    flags: Flags<'_>,
+    chain: &ChainArgs,
+    opts: &CheckOptions,
+    tool: Option<Isometry3<f64>>,
+    frame_flag: Option<PathFrame>,
+) -> Result<Setup> {
+    let Some(robot) = flags.robot else {
+        bail!("give --robot or --cell");
+    };
+    if frame_flag == Some(PathFrame::Object) {
+        bail!(
+            "--path-frame object needs --cell: its base_from_object places the \
+             work-object frame in the robot base frame"
+        );
+    }
+    let robot_spec = robot;
+    let mut robot = crate::common::load_robot(robot, chain)?;
+    if let Some(t) = tool {
+        robot = robot.with_tool(t)?;
+    }
+    let start = opts.start(&robot)?;
+    let inputs = flags
+        .path
+        .into_iter()
+        .chain(flags.program)
+        .map(FsPath::to_path_buf)
+        .chain([robot_spec.into()]);
+    Ok(Setup {
+        robot,
+        has_tool: tool.is_some(),
+        path_file: flags.path.map(FsPath::to_path_buf),
+        program_file: flags.program.map(FsPath::to_path_buf),
+        start,
+        path_frame: PathFrame::Base,
+        base_from_object: None,
+        tool_axis_free: false,
+        inputs: inputs.collect(),
+        w0: None,
+    })
 }
 
 impl Setup {

@@ -23,9 +23,7 @@ use robocal_pathregen::{Params, Path};
 use robocal_progress::Progress;
 use robocal_report::TerminalProgress;
 
-use crate::common::{
-    ChainArgs, joints_to_si, load_robot, parse_list, parse_pose, warn_beyond_reach,
-};
+use crate::common::{ChainArgs, ToolArg, joints_to_si, load_robot, parse_list, warn_beyond_reach};
 use crate::human::{HumanReport, add_human_outputs};
 
 /// `--rule`: every [`StepRuleKind`] with its description in the help.
@@ -347,6 +345,9 @@ pub fn write_outputs(
 /// path stays within the allowed deviation (usable); 1 infeasible (also an unreachable first
 /// waypoint); 2 bad input. The report is printed in every case but 2.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("tool", |a| a.help(
+    "Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange follows the path"
+)))]
 pub struct Args {
     /// Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a
     /// .toml / .urdf model file (default: the --cell file's).
@@ -375,9 +376,8 @@ pub struct Args {
     /// (base_from_frame). Repeatable.
     #[arg(long = "frame", requires = "program")]
     pub frames: Vec<String>,
-    /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange follows the path.
-    #[arg(long, allow_hyphen_values = true)]
-    pub tool: Option<String>,
+    #[command(flatten)]
+    pub tool: ToolArg,
     #[command(flatten)]
     pub chain: ChainArgs,
     /// Print the report.json document to stdout instead of the summary.
@@ -388,10 +388,10 @@ pub struct Args {
 }
 
 /// Loads the robot with an optional `--tool`.
-pub fn robot_with_tool(spec: &str, tool: Option<&str>, chain: &ChainArgs) -> Result<Robot> {
+pub fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> Result<Robot> {
     let mut robot = load_robot(spec, chain)?;
-    if let Some(tool) = tool {
-        robot = robot.with_tool(parse_pose("--tool", tool, LengthUnit::Mm, AngleUnit::Deg)?)?;
+    if let Some(tool) = tool.tool()? {
+        robot = robot.with_tool(tool)?;
     }
     Ok(robot)
 }
@@ -400,11 +400,11 @@ pub fn robot_with_tool(spec: &str, tool: Option<&str>, chain: &ChainArgs) -> Res
 pub fn run(args: Args) -> Result<ExitCode> {
     let flags = super::cellargs::Flags {
         robot: args.robot.as_deref(),
-        tool: args.tool.as_deref(),
+        tool: &args.tool,
         path: args.path.as_deref(),
         program: args.program.as_deref(),
     };
-    if args.cell.cell.is_none() && args.cell.path_frame.is_some() && args.program.is_some() {
+    if args.cell.cell.is_none() && args.cell.frame.path_frame.is_some() && args.program.is_some() {
         bail!("--path-frame does not apply to --program (its frames are the program's)");
     }
     if args.cell.cell.is_none()
@@ -419,9 +419,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let checked = super::cellargs::Checked::from_setup(setup, &args.check)?;
     let report = &checked.report;
     if args.json {
-        println!("{}", report.to_json());
+        outln!("{}", report.to_json())?;
     } else if !args.check.quiet {
-        print!("{}", checked.summary());
+        out!("{}", checked.summary())?;
     }
     Ok(exit_code(report))
 }
@@ -482,7 +482,7 @@ fn run_program(
     setup: Option<&super::cellargs::Setup>,
     file: &FsPath,
 ) -> Result<ExitCode> {
-    use super::program::{ProgramArg, RobotArg, read_correction};
+    use super::program::{ProgramArg, RobotArg};
     let program = ProgramArg {
         program: file.to_path_buf(),
         dialect: args.dialect.clone(),
@@ -491,8 +491,7 @@ fn run_program(
     let robot_arg = RobotArg {
         robot: args.robot.clone(),
         tool: args.tool.clone(),
-        base_link: args.chain.base_link.clone(),
-        tip_link: args.chain.tip_link.clone(),
+        chain: args.chain.clone(),
         frames: args.frames.clone(),
     };
     let (robot, start, cell_free, cell_w0) = match setup {
@@ -511,23 +510,7 @@ fn run_program(
     // per motion): the parsed program (about 1 KB per motion, with its bytes) goes before the
     // samples are recorded.
     drop(program);
-    // Joint targets are checked as commanded: reached at the program's joints (not re-solved;
-    // unless --transform moved them, when the corrected program re-solves them), and the check
-    // starts from the first one unless the start joints are given.
-    let start = match &args.transform {
-        Some(t) => {
-            let c = read_correction(t)?;
-            path.path = path.path.transformed(&c);
-            start
-        }
-        None => {
-            path.command_joint_targets(&robot);
-            match start {
-                Some(q) => Some(q),
-                None => path.first_joint_target(&robot)?,
-            }
-        }
-    };
+    let start = corrected_or_commanded(&mut path, &robot, args.transform.as_deref(), start)?;
     let source = file.display().to_string();
     let params = args.check.params(cell_w0, &robot)?;
     let rule = args.check.rule(&params)?;
@@ -554,17 +537,57 @@ fn run_program(
     let checked = robocal::check_program(&path, &setup, &bars);
     bars.finish();
     let checked = checked?;
-    // The notes go to stderr, so they are kept with --json (stdout stays the report).
+    print_program_check(args, &path, &checked)?;
+    Ok(exit_code(&checked.report))
+}
+
+/// Moves the program's path by `--transform` (`transform`), or else has its joint targets
+/// checked as commanded: reached at the program's joints (not re-solved; a corrected program
+/// re-solves them), the check starting from the first one unless `start` is given. Returns
+/// the start joints.
+///
+/// # Errors
+/// A bad transform file, a first joint target without one value per joint.
+fn corrected_or_commanded(
+    path: &mut robocal::ProgramPath,
+    robot: &Robot,
+    transform: Option<&FsPath>,
+    start: Option<Vec<f64>>,
+) -> Result<Option<Vec<f64>>> {
+    use super::program::read_correction;
+    Ok(match transform {
+        Some(t) => {
+            let c = read_correction(t)?;
+            path.path = path.path.transformed(&c);
+            start
+        }
+        None => {
+            path.command_joint_targets(robot);
+            match start {
+                Some(q) => Some(q),
+                None => path.first_joint_target(robot)?,
+            }
+        }
+    })
+}
+
+/// Prints a program check: the notes on stderr (kept with --json, so stdout stays the
+/// report), then `report.json` with --json, else the summary and the per-line table.
+fn print_program_check(
+    args: &Args,
+    path: &robocal::ProgramPath,
+    checked: &robocal::ProgramCheck,
+) -> Result<()> {
     if !args.check.quiet {
         for n in &path.notes {
             eprintln!("{}:{}: {}", n.file, n.line, n.message);
         }
     }
     if args.json {
-        println!("{}", checked.to_json());
+        outln!("{}", checked.to_json())?;
     } else if !args.check.quiet {
-        print!("{}", checked.report.summary_named(&path.waypoint_labels()));
-        print!("{}", robocal::program::line_table(&checked.lines));
+        out!("{}", checked.report.summary_named(&path.waypoint_labels()))?;
+        out!("{}", robocal::program::line_table(&checked.lines))?;
     }
-    Ok(exit_code(&checked.report))
+    Ok(())
 }

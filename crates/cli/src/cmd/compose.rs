@@ -111,11 +111,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Some(path) => {
             write_file_atomic(path, text.as_bytes())?;
             if let Some(p) = &pendant {
-                println!("{p}");
+                outln!("{p}")?;
             }
         }
         None => {
-            print!("{text}");
+            out!("{text}")?;
             if let Some(p) = &pendant {
                 eprintln!("{p}");
             }

@@ -3,18 +3,20 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use robocal_kinematics::pose::{AngleUnit, LengthUnit, xyzrpy_from_pose};
+use robocal_kinematics::pose::xyzrpy_from_pose;
 
-use crate::common::{RobotAtJoints, parse_pose};
+use crate::common::{RobotAtJoints, ToolArg};
 
 /// Arguments of `robocal fk`.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("tool", |a| a.help(
+    "Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange is reported"
+)))]
 pub struct Args {
     #[command(flatten)]
     at: RobotAtJoints,
-    /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange is reported.
-    #[arg(long, allow_hyphen_values = true)]
-    tool: Option<String>,
+    #[command(flatten)]
+    tool: ToolArg,
     /// Print JSON (SI positions, degrees for RPY) instead of a teach-pendant table.
     #[arg(long)]
     json: bool,
@@ -23,8 +25,8 @@ pub struct Args {
 /// Runs `robocal fk`.
 pub fn run(args: Args) -> Result<ExitCode> {
     let (mut robot, q) = args.at.load()?;
-    if let Some(tool) = &args.tool {
-        robot = robot.with_tool(parse_pose("--tool", tool, LengthUnit::Mm, AngleUnit::Deg)?)?;
+    if let Some(tool) = args.tool.tool()? {
+        robot = robot.with_tool(tool)?;
     }
     let tcp = robot.fk(&q)?;
     let p = xyzrpy_from_pose(&tcp);
@@ -42,20 +44,27 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "matrix": matrix,
             "chain_links": robot.chain_links(),
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?)?;
     } else {
-        let frame = if args.tool.is_some() { "TCP" } else { "flange" };
-        println!("{} {} pose (base frame)", robot.name(), frame);
+        let frame = if args.tool.is_given() {
+            "TCP"
+        } else {
+            "flange"
+        };
+        outln!("{} {} pose (base frame)", robot.name(), frame)?;
         if let Some(line) = crate::common::chain_line(&robot) {
-            println!("  {line}");
+            outln!("  {line}")?;
         }
-        println!("  X {:>10.3} mm   U {:>9.3} deg", p[0] * 1e3, rpy_deg[0]);
-        println!("  Y {:>10.3} mm   V {:>9.3} deg", p[1] * 1e3, rpy_deg[1]);
-        println!("  Z {:>10.3} mm   W {:>9.3} deg", p[2] * 1e3, rpy_deg[2]);
-        println!(
+        outln!("  X {:>10.3} mm   U {:>9.3} deg", p[0] * 1e3, rpy_deg[0])?;
+        outln!("  Y {:>10.3} mm   V {:>9.3} deg", p[1] * 1e3, rpy_deg[1])?;
+        outln!("  Z {:>10.3} mm   W {:>9.3} deg", p[2] * 1e3, rpy_deg[2])?;
+        outln!(
             "  quaternion (w, x, y, z) {:.6} {:.6} {:.6} {:.6}",
-            quat.w, quat.i, quat.j, quat.k
-        );
+            quat.w,
+            quat.i,
+            quat.j,
+            quat.k
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

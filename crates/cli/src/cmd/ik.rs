@@ -424,9 +424,9 @@ fn print_single(
             "termination": format!("{:?}", s.termination),
             "time_ns": time_ns as u64,
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?)?;
     } else {
-        println!(
+        outln!(
             "{} IK ({solver}): {}",
             robot.name(),
             if s.converged {
@@ -434,21 +434,24 @@ fn print_single(
             } else {
                 "NOT converged (best attempt)"
             }
-        );
+        )?;
         for (name, v) in robot.joint_names().zip(&q_out) {
-            println!("  {name:<14} {v:>12.6}");
+            outln!("  {name:<14} {v:>12.6}")?;
         }
-        println!("  position error  {:.3e} m", s.position_error_m);
-        println!("  rotation error  {:.3e} rad", s.rotation_error_rad);
-        println!(
+        outln!("  position error  {:.3e} m", s.position_error_m)?;
+        outln!("  rotation error  {:.3e} rad", s.rotation_error_rad)?;
+        outln!(
             "  iterations {}  restarts {}  ({:?})",
-            s.iterations, s.restarts, s.termination
-        );
-        println!(
+            s.iterations,
+            s.restarts,
+            s.termination
+        )?;
+        outln!(
             "  min manipulability {:.4e}  max damping {:.4e}",
-            s.min_manipulability, s.max_damping
-        );
-        println!("  time {:.1} us", time_ns as f64 / 1e3);
+            s.min_manipulability,
+            s.max_damping
+        )?;
+        outln!("  time {:.1} us", time_ns as f64 / 1e3)?;
     }
     Ok(())
 }

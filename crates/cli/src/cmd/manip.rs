@@ -29,23 +29,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
             "rotational": m.rotational,
             "chain_links": robot.chain_links(),
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?)?;
     } else {
-        println!("{} manipulability (SI: m, rad)", robot.name());
+        outln!("{} manipulability (SI: m, rad)", robot.name())?;
         if let Some(line) = crate::common::chain_line(&robot) {
-            println!("  {line}");
+            outln!("  {line}")?;
         }
-        println!("  Yoshikawa W        {:.6}", m.yoshikawa);
-        println!("  translational W_v  {:.6}", m.translational);
-        println!("  rotational W_w     {:.6}", m.rotational);
-        println!("  smallest sigma     {:.6}", m.min_singular_value);
-        println!("  condition number   {:.3}", m.condition_number);
+        outln!("  Yoshikawa W        {:.6}", m.yoshikawa)?;
+        outln!("  translational W_v  {:.6}", m.translational)?;
+        outln!("  rotational W_w     {:.6}", m.rotational)?;
+        outln!("  smallest sigma     {:.6}", m.min_singular_value)?;
+        outln!("  condition number   {:.3}", m.condition_number)?;
         let s: Vec<String> = m
             .singular_values()
             .iter()
             .map(|v| format!("{v:.5}"))
             .collect();
-        println!("  singular values    {}", s.join(", "));
+        outln!("  singular values    {}", s.join(", "))?;
     }
     Ok(ExitCode::SUCCESS)
 }

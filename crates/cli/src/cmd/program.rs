@@ -18,10 +18,9 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, anyhow, bail};
 use robocal_io::{OutputSet, TransformFrames, write_file_atomic};
 use robocal_kinematics::{
-    ChainSelection, Robot,
+    Robot,
     nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion},
-    pose::{AngleUnit, LengthUnit, xyzrpy_from_pose},
-    resolve_robot_with,
+    pose::xyzrpy_from_pose,
 };
 use robocal_programs::{
     Corrected, CorrectionInput, CorrectionOptions, GivenPose, Mode, PathMotion, Program,
@@ -29,7 +28,7 @@ use robocal_programs::{
     dialect_by_name, load_program, to_csv,
 };
 
-use crate::common::{check_out, parse_pose};
+use crate::common::{ChainArgs, ToolArg, check_out, load_robot};
 
 /// Arc sampling step of circular motions in exported paths, m.
 pub const ARC_STEP_M: f64 = 0.001;
@@ -88,21 +87,20 @@ impl ProgramArg {
 
 /// Robot options for programs with joint targets.
 #[derive(Debug, Clone, clap::Args)]
+#[command(mut_arg("tool", |a| a.help(
+    "Tool (flange to TCP) x,y,z,u,v,w in mm and degrees (R = Rz(w) Ry(v) Rx(u)); default: the tool the program declares"
+)))]
+#[command(mut_arg("base_link", |a| a.help("URDF link the chain starts at")))]
+#[command(mut_arg("tip_link", |a| a.help("URDF link the chain ends at")))]
 pub struct RobotArg {
     /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file; needed
     /// for joint targets.
     #[arg(long)]
     pub robot: Option<String>,
-    /// Tool (flange to TCP) x,y,z,u,v,w in mm and degrees (R = Rz(w) Ry(v) Rx(u)); default:
-    /// the tool the program declares.
-    #[arg(long, allow_hyphen_values = true)]
-    pub tool: Option<String>,
-    /// URDF link the chain starts at.
-    #[arg(long)]
-    pub base_link: Option<String>,
-    /// URDF link the chain ends at.
-    #[arg(long)]
-    pub tip_link: Option<String>,
+    #[command(flatten)]
+    pub tool: ToolArg,
+    #[command(flatten)]
+    pub chain: ChainArgs,
     /// A frame the program uses but does not define: NAME=FILE.json (base_from_frame, the
     /// `{"matrix": [[4x4]]}` metre JSON; NAME as `program show` prints it). Repeatable.
     #[arg(long = "frame")]
@@ -115,13 +113,9 @@ impl RobotArg {
         let Some(spec) = &self.robot else {
             return Ok(None);
         };
-        let robot = resolve_robot_with(
-            spec,
-            &ChainSelection::new(self.base_link.as_deref(), self.tip_link.as_deref()),
-        )
-        .with_context(|| format!("loading robot '{spec}'"))?;
-        let tool = match &self.tool {
-            Some(t) => Some(parse_pose("--tool", t, LengthUnit::Mm, AngleUnit::Deg)?),
+        let robot = load_robot(spec, &self.chain)?;
+        let tool = match self.tool.tool()? {
+            Some(t) => Some(t),
             None => program_tool(program)?,
         };
         Ok(Some(match tool {
@@ -305,17 +299,14 @@ struct ShowArgs {
 fn show(args: ShowArgs) -> Result<ExitCode> {
     let program = args.program.load()?;
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&ProgramJson::new(&program))?
-        );
+        )?;
         return Ok(ExitCode::SUCCESS);
     }
     // Written as it is built: the table of a 100,000-motion program is some 15 MB of text.
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    write_show_table(&program, &mut out)?;
-    std::io::Write::flush(&mut out)?;
+    crate::stdout::write_with(|out| write_show_table(&program, out))?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -512,6 +503,8 @@ fn has_joint_targets(program: &Program) -> Option<usize> {
     })
 }
 
+/// Runs `robocal program transform`: corrects the program, writes the corrected file(s)
+/// into `--out` and prints the verdicts.
 fn transform(args: TransformArgs) -> Result<ExitCode> {
     let program = args.program.load()?;
     check_out(
@@ -536,32 +529,7 @@ fn transform(args: TransformArgs) -> Result<ExitCode> {
         );
     }
     if !args.prefer_given {
-        let tool = match &args.robot.tool {
-            Some(t) => Some(parse_pose("--tool", t, LengthUnit::Mm, AngleUnit::Deg)?),
-            None => None,
-        };
-        let mut given: Vec<GivenPose<'_>> = Vec::new();
-        let labels: Vec<(String, &Isometry3<f64>)> = frames
-            .iter()
-            .map(|(name, pose)| (name.clone(), pose))
-            .collect();
-        let froms: Vec<String> = labels.iter().map(|(n, _)| format!("--frame {n}")).collect();
-        for ((name, pose), from) in labels.iter().zip(&froms) {
-            given.push(GivenPose {
-                name: Some(name),
-                pose,
-                from,
-            });
-        }
-        if let Some(t) = &tool {
-            given.push(GivenPose {
-                name: None,
-                pose: t,
-                from: "--tool",
-            });
-        }
-        check_given_poses(&program, &given)
-            .map_err(|e| anyhow!("{e} (--prefer-given uses the given value)"))?;
+        check_given(&program, &frames, &args.robot.tool)?;
     }
     let input = CorrectionInput {
         correction: &c,
@@ -589,59 +557,122 @@ fn transform(args: TransformArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(EXIT_PARTLY_CORRECTED)
     };
-    let names: Vec<&str> = corrected
+    if args.json {
+        outln!("{}", transform_json(&args, &program, &corrected)?)?;
+    } else {
+        print_transform_summary(&args, &program, &corrected, &c)?;
+    }
+    Ok(code)
+}
+
+/// Refuses a `--frame` or `--tool` value that differs from the program's own declaration of
+/// that frame or tool (`--prefer-given` uses the given value instead).
+fn check_given(
+    program: &Program,
+    frames: &HashMap<String, Isometry3<f64>>,
+    tool: &ToolArg,
+) -> Result<()> {
+    let tool = tool.tool()?;
+    let mut given: Vec<GivenPose<'_>> = Vec::new();
+    let labels: Vec<(String, &Isometry3<f64>)> = frames
+        .iter()
+        .map(|(name, pose)| (name.clone(), pose))
+        .collect();
+    let froms: Vec<String> = labels.iter().map(|(n, _)| format!("--frame {n}")).collect();
+    for ((name, pose), from) in labels.iter().zip(&froms) {
+        given.push(GivenPose {
+            name: Some(name),
+            pose,
+            from,
+        });
+    }
+    if let Some(t) = &tool {
+        given.push(GivenPose {
+            name: None,
+            pose: t,
+            from: "--tool",
+        });
+    }
+    check_given_poses(program, &given)
+        .map_err(|e| anyhow!("{e} (--prefer-given uses the given value)"))?;
+    Ok(())
+}
+
+/// The names of the corrected files, as written into `--out`.
+fn written_names(corrected: &Corrected) -> Vec<&str> {
+    corrected
         .files
         .iter()
         .map(|f| f.file_name.as_str())
-        .collect();
-    if args.json {
-        let mut doc = verdicts_json(&corrected);
-        doc["dialect"] = program.dialect.into();
-        doc["mode"] = mode.as_str().into();
-        doc["scope"] = scope.as_str().into();
-        doc["changed"] = corrected.changed.into();
-        doc["written"] = serde_json::json!({"dir": args.out.display().to_string(), "files": names});
-        doc["notes"] = serde_json::to_value(&corrected.notes)?;
-        println!("{}", serde_json::to_string_pretty(&doc)?);
-        return Ok(code);
-    }
-    let summary = verdict_summary(&corrected);
+        .collect()
+}
+
+/// `program transform --json`: the verdicts ([`verdicts_json`]) with the dialect, mode,
+/// scope, the count changed, the files written and the notes.
+fn transform_json(
+    args: &TransformArgs,
+    program: &Program,
+    corrected: &Corrected,
+) -> Result<String> {
+    let mut doc = verdicts_json(corrected);
+    doc["dialect"] = program.dialect.into();
+    doc["mode"] = args.mode.as_str().into();
+    doc["scope"] = args.scope.as_str().into();
+    doc["changed"] = corrected.changed.into();
+    doc["written"] = serde_json::json!({
+        "dir": args.out.display().to_string(),
+        "files": written_names(corrected),
+    });
+    doc["notes"] = serde_json::to_value(&corrected.notes)?;
+    Ok(serde_json::to_string_pretty(&doc)?)
+}
+
+/// The terminal summary of `program transform`: what is not corrected first, the files
+/// written, the correction `c` (and in frame mode every corrected frame) in the dialect's
+/// notation, the notes, and the verdict counts.
+fn print_transform_summary(
+    args: &TransformArgs,
+    program: &Program,
+    corrected: &Corrected,
+    c: &Isometry3<f64>,
+) -> Result<()> {
+    let summary = verdict_summary(corrected);
     if !corrected.fully_corrected() {
         // The list of what is not corrected comes first.
-        print!("{summary}");
+        out!("{summary}")?;
     }
-    println!(
+    outln!(
         "corrected {} ({} mode): {} target(s)/frame(s) changed; written to {}: {}",
         program.dialect,
         args.mode,
         corrected.changed,
         args.out.display(),
-        names.join(", ")
-    );
+        written_names(corrected).join(", ")
+    )?;
     let dialect = dialect_by_name(program.dialect)?;
-    println!(
+    outln!(
         "correction C (real = C * virtual, robot base frame) in {} notation: {}",
         program.dialect,
-        dialect.notation(&c)
-    );
-    if mode == Mode::Frame {
+        dialect.notation(c)
+    )?;
+    if args.mode == Mode::Frame {
         for f in program.used_frames() {
             if let Some(d) = f.decl.and_then(|d| program.frames.get(d)) {
-                println!(
+                outln!(
                     "corrected frame {} (C * F): {}",
                     f.name,
                     dialect.notation(&(c * d.pose))
-                );
+                )?;
             }
         }
     }
     for n in &corrected.notes {
-        println!("{}:{}: {}", n.file, n.line, n.message);
+        outln!("{}:{}: {}", n.file, n.line, n.message)?;
     }
     if corrected.fully_corrected() {
-        print!("{summary}");
+        out!("{summary}")?;
     }
-    Ok(code)
+    Ok(())
 }
 
 /// Arguments of `robocal program convert`.
@@ -683,8 +714,8 @@ fn convert(args: ConvertArgs) -> Result<ExitCode> {
         let robot = args.robot.robot(&program)?;
         let frames = args.robot.frame_map()?;
         let (motions, notes) = base_path(&program, &frames, robot.as_ref())?;
-        let tool = match &args.robot.tool {
-            Some(t) => Some(parse_pose("--tool", t, LengthUnit::Mm, AngleUnit::Deg)?),
+        let tool = match args.robot.tool.tool()? {
+            Some(t) => Some(t),
             None => program_tool(&program)?,
         };
         let e = robocal_programs::export(&target, &motions, tool.as_ref(), &source)?;
@@ -703,10 +734,10 @@ fn convert(args: ConvertArgs) -> Result<ExitCode> {
         robocal_programs::export::NOT_CARRIED_OVER
     );
     write_file_atomic(&args.out, text.as_bytes())?;
-    println!(
+    outln!(
         "exported {count} motions of {source} to {} ({what})",
         args.out.display()
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -732,9 +763,8 @@ pub fn program_base_path(
 pub fn frame_map(frames: &[String]) -> Result<HashMap<String, Isometry3<f64>>> {
     RobotArg {
         robot: None,
-        tool: None,
-        base_link: None,
-        tip_link: None,
+        tool: ToolArg::default(),
+        chain: ChainArgs::default(),
         frames: frames.to_vec(),
     }
     .frame_map()

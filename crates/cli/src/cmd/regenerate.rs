@@ -30,9 +30,8 @@ pub struct Args {
     path: Option<PathBuf>,
     #[command(flatten)]
     cell: super::cellargs::CellArgs,
-    /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees.
-    #[arg(long, allow_hyphen_values = true)]
-    tool: Option<String>,
+    #[command(flatten)]
+    tool: crate::common::ToolArg,
     #[command(flatten)]
     chain: crate::common::ChainArgs,
     /// Output directory (created if missing).
@@ -46,7 +45,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<ExitCode> {
     let flags = super::cellargs::Flags {
         robot: args.robot.as_deref(),
-        tool: args.tool.as_deref(),
+        tool: &args.tool,
         path: args.path.as_deref(),
         program: None,
     };
@@ -75,8 +74,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
     };
     write_outputs(&args.out, report, units, &human)?;
     if !args.check.quiet {
-        print!("{}", checked.summary());
-        println!("  outputs written to {}", args.out.display());
+        out!("{}", checked.summary())?;
+        outln!("  outputs written to {}", args.out.display())?;
     }
     Ok(exit_code(report))
 }

@@ -90,21 +90,21 @@ pub fn run(args: Args) -> Result<ExitCode> {
         write_file_atomic(out, text.as_bytes())?;
     }
     if args.json {
-        print!("{text}");
+        out!("{text}")?;
         return Ok(ExitCode::SUCCESS);
     }
     let (scale, name) = match unit {
         LengthUnit::Mm => (1e3, "mm"),
         _ => (1.0, "m"),
     };
-    print_matrix(&registered, pairs.base.len(), scale, name);
+    print_matrix(&registered, pairs.base.len(), scale, name)?;
     if let Some((n, p)) = &pendant {
-        println!("base_from_object in {n} notation: {p}");
+        outln!("base_from_object in {n} notation: {p}")?;
     }
-    print_fit_quality(fit, scale, name);
-    print_uncertainty(&registered.uncertainty);
+    print_fit_quality(fit, scale, name)?;
+    print_uncertainty(&registered.uncertainty)?;
     for w in &registered.warnings {
-        println!("warning: {w}");
+        outln!("warning: {w}")?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -204,41 +204,43 @@ fn pendant_notation(notation: &str, registered: &Registered) -> Result<String> {
 
 /// The table's heading and the 4x4 matrix `base_from_object`, its translation in `name`
 /// (`scale` from metres).
-fn print_matrix(registered: &Registered, n_pairs: usize, scale: f64, name: &str) {
+fn print_matrix(registered: &Registered, n_pairs: usize, scale: f64, name: &str) -> Result<()> {
     let m = registered.fit.transform.to_matrix4();
-    println!(
+    outln!(
         "base_from_object ({} fit of {} pairs, translation in {name})",
-        registered.method, n_pairs
-    );
+        registered.method,
+        n_pairs
+    )?;
     for r in 0..4 {
         let t = if r < 3 { m[(r, 3)] * scale } else { 1.0 };
-        println!(
+        outln!(
             "  [{:>10.6} {:>10.6} {:>10.6} {:>12.4}]",
             m[(r, 0)],
             m[(r, 1)],
             m[(r, 2)],
             t
-        );
+        )?;
     }
+    Ok(())
 }
 
 /// Orthonormality, residuals per pair (with leave-one-out and outlier flags) and
 /// conditioning, lengths in `name` (`scale` from metres).
-fn print_fit_quality(fit: &Registration<Base, Object>, scale: f64, name: &str) {
+fn print_fit_quality(fit: &Registration<Base, Object>, scale: f64, name: &str) -> Result<()> {
     let d = &fit.diagnostics;
-    println!(
+    outln!(
         "orthonormality error |L^T L - I|_F = {:.3e}, singular values {:.6} {:.6} {:.6}",
         fit.polar.orthonormality_error,
         fit.polar.singular_values.x,
         fit.polar.singular_values.y,
         fit.polar.singular_values.z
-    );
-    println!(
+    )?;
+    outln!(
         "residuals: RMS {:.4} {name}, max {:.4} {name}",
         d.rms_m * scale,
         d.max_m * scale
-    );
-    println!("  pair   residual   leave-one-out ({name})");
+    )?;
+    outln!("  pair   residual   leave-one-out ({name})")?;
     for (i, r) in d.residual_norms.iter().enumerate() {
         let loo = d.leave_one_out_m[i].map_or("-".to_string(), |l| format!("{:.4}", l * scale));
         let flag = if d.outliers.contains(&i) {
@@ -246,25 +248,26 @@ fn print_fit_quality(fit: &Registration<Base, Object>, scale: f64, name: &str) {
         } else {
             ""
         };
-        println!("  {:>4} {:>10.4} {:>15}{flag}", i + 1, r * scale, loo);
+        outln!("  {:>4} {:>10.4} {:>15}{flag}", i + 1, r * scale, loo)?;
     }
-    println!(
+    outln!(
         "conditioning: spreads {:.4} {:.4} {:.4} {name}, ratio {:.3e}, condition number {:.3e}",
         d.conditioning.source_spread_m[0] * scale,
         d.conditioning.source_spread_m[1] * scale,
         d.conditioning.source_spread_m[2] * scale,
         d.conditioning.ratio,
         d.conditioning.condition_number
-    );
+    )?;
+    Ok(())
 }
 
 /// The frame's 1-sigma uncertainty at the base origin (mm, deg) and its 95 % rotation bound,
 /// or why there is none.
-fn print_uncertainty(uncertainty: &robocal_registration::Result<FrameUncertainty>) {
+fn print_uncertainty(uncertainty: &robocal_registration::Result<FrameUncertainty>) -> Result<()> {
     match uncertainty {
         Ok(u) => {
             let c = u.covariance();
-            println!(
+            outln!(
                 "uncertainty (sigma {:.4} mm per coordinate, {}; 1-sigma at the base origin): x {:.4} y {:.4} z {:.4} mm, rx {:.5} ry {:.5} rz {:.5} deg; rotation bound (95 %) {:.4} deg",
                 u.sigma_m() * 1e3,
                 match u.sigma_source() {
@@ -281,10 +284,11 @@ fn print_uncertainty(uncertainty: &robocal_registration::Result<FrameUncertainty
                 c[(4, 4)].sqrt().to_degrees(),
                 c[(5, 5)].sqrt().to_degrees(),
                 u.target(&Default::default()).rotation_95_rad.to_degrees()
-            );
+            )?;
         }
-        Err(e) => println!("uncertainty: {e}"),
+        Err(e) => outln!("uncertainty: {e}")?,
     }
+    Ok(())
 }
 
 /// Reads a pairs CSV (named columns or six by position) in `unit`, metres inside.

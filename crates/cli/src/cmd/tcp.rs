@@ -155,12 +155,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         &TcpOptions::default(),
     )?;
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&json(&calibration, &warnings)?)?
-        );
+        )?;
     } else {
-        print!("{}", summary(&calibration, &warnings)?);
+        out!("{}", summary(&calibration, &warnings)?)?;
     }
     Ok(ExitCode::SUCCESS)
 }

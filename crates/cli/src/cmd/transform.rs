@@ -9,16 +9,21 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 use robocal_io::{
-    FrameName, Quantity, TextTable, TransformFrames, format_number, read_text, write_file_atomic,
+    FrameName, PathFrame, Quantity, ResolvedColumn, TextTable, TransformFile, TransformFrames,
+    format_number, read_text, write_file_atomic,
 };
+use robocal_kinematics::nalgebra::Isometry3;
 use robocal_kinematics::pose::{Units, pose_from_xyzrpy, xyzrpy_from_pose};
 use robocal_registration::{AffineTransform, Base, transform_path};
 
 use super::register::read_transform;
-use crate::common::{angle_unit, length_unit};
+use crate::common::{PathFrameArg, angle_unit, length_unit};
 
 /// Arguments of `robocal transform`.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("path_frame", |a| a.default_value("base").help(
+    "Frame of the path: base (the robot base frame, the default) or object (the work object's frame)"
+)))]
 pub struct Args {
     /// Path CSV with columns x,y,z,u,v,w (RPY, R = Rz(w) Ry(v) Rx(u)) in --path-frame;
     /// every other column (move, tag, speed, row, ...) is carried over unchanged.
@@ -29,10 +34,8 @@ pub struct Args {
     /// `base_from_object` of `register --json` for a work-object path.
     #[arg(long)]
     transform: PathBuf,
-    /// Frame of the path: base (the robot base frame, the default) or object (the work
-    /// object's frame).
-    #[arg(long, default_value = "base", value_parser = ["base", "object"])]
-    path_frame: String,
+    #[command(flatten)]
+    path_frame: PathFrameArg,
     /// Output CSV (same columns and units as the input, robot base frame, a `# frame: base`
     /// comment line first), written atomically.
     #[arg(long)]
@@ -55,25 +58,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         &[&args.path, &args.transform],
     )?;
     let file = read_transform(&args.transform)?;
-    if args.path_frame == "object" {
-        file.require(
-            &[
-                TransformFrames::BASE_FROM_OBJECT,
-                TransformFrames {
-                    to: FrameName::Base,
-                    from: FrameName::Real,
-                },
-            ],
-            "a path in the work-object frame (--path-frame object)",
-            false,
-        )?;
-    } else {
-        file.require(
-            &[TransformFrames::BASE_CORRECTION],
-            "a path in the robot base frame (use --path-frame object for a work-object path)",
-            false,
-        )?;
-    }
+    require_fitting_frames(&file, args.path_frame.path_frame.unwrap_or_default())?;
     let transform: AffineTransform<Base, Base> = file.affine()?;
     let source = args.path.display().to_string();
     let table = TextTable::parse(&read_text(&args.path)?, &source)?;
@@ -96,12 +81,64 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .map(|(_, v)| pose_from_xyzrpy([v[0], v[1], v[2], v[3], v[4], v[5]]))
         .collect();
     let out = transform_path(&transform, &poses);
+    let csv = moved_csv(&table, &columns, &out.poses, &source)?;
+    write_file_atomic(&args.out, csv.as_bytes())?;
+    let worst = out.axis_deviation_rad.iter().copied().fold(0.0, f64::max);
+    eprintln!(
+        "transformed {} poses into {}; transform orthonormality error {:.3e}; \
+         re-orthonormalisation changed each rotation by {:.3e} (Frobenius), axes by up to {:.4} deg",
+        out.poses.len(),
+        args.out.display(),
+        out.polar.orthonormality_error,
+        out.polar.distance_to_rotation,
+        worst.to_degrees()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Checks that the transform file's frames fit a path in `frame`: `base_from_object` (or
+/// `base_from_real`) for a work-object path, the base-frame correction for a base-frame path.
+fn require_fitting_frames(file: &TransformFile, frame: PathFrame) -> Result<()> {
+    if frame == PathFrame::Object {
+        file.require(
+            &[
+                TransformFrames::BASE_FROM_OBJECT,
+                TransformFrames {
+                    to: FrameName::Base,
+                    from: FrameName::Real,
+                },
+            ],
+            "a path in the work-object frame (--path-frame object)",
+            false,
+        )?;
+    } else {
+        file.require(
+            &[TransformFrames::BASE_CORRECTION],
+            "a path in the robot base frame (use --path-frame object for a work-object path)",
+            false,
+        )?;
+    }
+    Ok(())
+}
+
+/// The output CSV: a `# frame: base` line, then the input `table` with the six pose cells
+/// (`columns`) of every row rewritten from the moved `poses`, in the column's own unit, and
+/// every other cell carried through.
+///
+/// # Errors
+/// A moved value that is not finite in its column's unit (named by `source` and line).
+fn moved_csv(
+    table: &TextTable,
+    columns: &[ResolvedColumn],
+    poses: &[Isometry3<f64>],
+    source: &str,
+) -> Result<String> {
     // Every column is carried through; the six pose cells are rewritten in their own units.
     let mut csv = String::from(
         "# frame: base (robot base frame): moved by robocal transform; R = Rz(w) Ry(v) Rx(u)\n",
     );
     let _ = writeln!(csv, "{}", table.headers.join(","));
-    for ((line, cells), pose) in table.rows.iter().zip(&out.poses) {
+    for ((line, cells), pose) in table.rows.iter().zip(poses) {
         let p = xyzrpy_from_pose(pose);
         let mut cells = cells.clone();
         cells.resize(table.headers.len().max(cells.len()), String::new());
@@ -119,16 +156,5 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         let _ = writeln!(csv, "{}", cells.join(","));
     }
-    write_file_atomic(&args.out, csv.as_bytes())?;
-    let worst = out.axis_deviation_rad.iter().copied().fold(0.0, f64::max);
-    eprintln!(
-        "transformed {} poses into {}; transform orthonormality error {:.3e}; \
-         re-orthonormalisation changed each rotation by {:.3e} (Frobenius), axes by up to {:.4} deg",
-        out.poses.len(),
-        args.out.display(),
-        out.polar.orthonormality_error,
-        out.polar.distance_to_rotation,
-        worst.to_degrees()
-    );
-    Ok(ExitCode::SUCCESS)
+    Ok(csv)
 }

@@ -19,9 +19,8 @@ pub struct Args {
     /// Robot: built-in name or a .toml / .urdf model file.
     #[arg(long)]
     robot: String,
-    /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees.
-    #[arg(long, allow_hyphen_values = true)]
-    tool: Option<String>,
+    #[command(flatten)]
+    tool: crate::common::ToolArg,
     #[command(flatten)]
     chain: crate::common::ChainArgs,
     /// Probe path CSV (needs --start-joints).
@@ -42,7 +41,7 @@ pub struct Args {
 
 /// Runs `robocal tune`.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let robot = robot_with_tool(&args.robot, args.tool.as_deref(), &args.chain)?;
+    let robot = robot_with_tool(&args.robot, &args.tool, &args.chain)?;
     let params = args.check.params(None, &robot)?;
     let probe = match &args.path {
         Some(p) => {
@@ -66,39 +65,41 @@ pub fn run(args: Args) -> Result<ExitCode> {
         &config,
     )?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&result)?);
+        outln!("{}", serde_json::to_string_pretty(&result)?)?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!("{}: W over {} configurations", robot.name(), args.samples);
+    outln!("{}: W over {} configurations", robot.name(), args.samples)?;
     for (p, w) in &result.w_quantiles {
-        println!("  {:>4.0} % quantile  W = {w:.5}", p * 100.0);
+        outln!("  {:>4.0} % quantile  W = {w:.5}", p * 100.0)?;
     }
-    println!(
+    outln!(
         "W0 = {:.5} (the {:.0} % quantile)",
         result.w0,
         args.percentile * 100.0
-    );
-    println!("probe: {}", result.probe);
-    println!("    mu0   max joint step (deg)   max deviation (mm)   feasible");
+    )?;
+    outln!("probe: {}", result.probe)?;
+    outln!("    mu0   max joint step (deg)   max deviation (mm)   feasible")?;
     for r in &result.tradeoff {
-        println!(
+        outln!(
             "  {:>7.4}   {:>20.3}   {:>18.3}   {}",
             r.mu0,
             r.max_joint_step_rad.to_degrees(),
             r.max_position_deviation_m * 1e3,
             r.feasible
-        );
+        )?;
     }
     if result.mu0_meets_joint_step {
-        println!(
+        outln!(
             "mu0 = {:.4}: the smallest damping keeping the joint step within {:.2} deg",
-            result.mu0, args.check.max_joint_step_deg
-        );
+            result.mu0,
+            args.check.max_joint_step_deg
+        )?;
     } else {
-        println!(
+        outln!(
             "mu0 = {:.4}: no candidate kept the joint step within {:.2} deg; this one gives the smallest joint step",
-            result.mu0, args.check.max_joint_step_deg
-        );
+            result.mu0,
+            args.check.max_joint_step_deg
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }
