@@ -83,65 +83,12 @@ fn table(rows: &[Timing]) -> String {
 pub fn run(args: IkReportArgs, root: PathBuf) -> Result<ExitCode> {
     let local = IkConfig::default();
     let global = GlobalConfig::default();
-    let tolerances = (local.position_tolerance_m, local.rotation_tolerance_rad);
-    let mut md = String::new();
-    let _ = writeln!(
-        md,
-        "## Inverse kinematics (`cargo xtask ik-report`)\n\n\
-         {} targets per robot from joints uniform within the limits (ChaCha8, seed {}); \
-         tolerance {:e} m / {:e} rad, re-checked with FK; time per solve with \
-         `std::time::Instant`, one thread. Single-attempt solvers: at most {} iterations from \
-         the seed. `global-*`: the seed first, then uniform random restarts, at most {} \
-         iterations per attempt and {} attempts. `global` (the default solver): the same \
-         restarts around LM with `lambda = 0.1`, attempts abandoned when their error score \
-         does not halve within 5 iterations. `random`: seeds uniform within the limits; \
-         `tracking`: target joints plus N(0, 0.05 rad) noise.\n",
-        args.targets,
-        args.rng_seed,
-        tolerances.0,
-        tolerances.1,
-        local.max_iterations,
-        global.local.max_iterations,
-        global.max_attempts
-    );
+    let mut md = header(&args, &local, &global);
     for robot_name in args.robots.split(',').map(str::trim) {
         let robot = robocal_kinematics::builtin(robot_name)
             .with_context(|| format!("robot '{robot_name}'"))?;
         for case in [SeedCase::Random, SeedCase::Tracking { sigma: 0.05 }] {
-            let problem = Problem::new(&robot, case, args.targets, args.rng_seed);
-            let mut rows = Vec::new();
-            let kinds = match &args.solvers {
-                Some(list) => list
-                    .split(',')
-                    .map(|s| s.trim().parse::<SolverKind>())
-                    .collect::<Result<Vec<_>, _>>()
-                    .context("--solvers")?,
-                None => solver_names(),
-            };
-            for kind in kinds {
-                let name = kind.name();
-                let config = if kind.restarts() {
-                    global
-                } else {
-                    GlobalConfig { local, ..global }
-                };
-                let mut solver = match kind.build(robot.clone(), &config) {
-                    Ok(s) => s,
-                    Err(e) => {
-                        eprintln!("{robot_name} {name}: skipped ({e})");
-                        continue;
-                    }
-                };
-                let t = time_solver(&mut *solver, &problem, tolerances);
-                eprintln!(
-                    "{robot_name} {} {name}: {:.2} % median {} us mean {} us",
-                    case.name(),
-                    t.solve_rate_percent(),
-                    us(t.median_ns),
-                    us(t.mean_ns)
-                );
-                rows.push(t);
-            }
+            let rows = case_rows(&args, &robot, robot_name, case, &local, &global)?;
             let _ = writeln!(
                 md,
                 "### {robot_name}, {} seeds\n\n{}",
@@ -163,6 +110,84 @@ pub fn run(args: IkReportArgs, root: PathBuf) -> Result<ExitCode> {
         println!("written: {}", docs.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The report's heading and the paragraph saying how it was measured.
+fn header(args: &IkReportArgs, local: &IkConfig, global: &GlobalConfig) -> String {
+    let tolerances = (local.position_tolerance_m, local.rotation_tolerance_rad);
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## Inverse kinematics (`cargo xtask ik-report`)\n\n\
+         {} targets per robot from joints uniform within the limits (ChaCha8, seed {}); \
+         tolerance {:e} m / {:e} rad, re-checked with FK; time per solve with \
+         `std::time::Instant`, one thread. Single-attempt solvers: at most {} iterations from \
+         the seed. `global-*`: the seed first, then uniform random restarts, at most {} \
+         iterations per attempt and {} attempts. `global` (the default solver): the same \
+         restarts around LM with `lambda = 0.1`, attempts abandoned when their error score \
+         does not halve within 5 iterations. `random`: seeds uniform within the limits; \
+         `tracking`: target joints plus N(0, 0.05 rad) noise.\n",
+        args.targets,
+        args.rng_seed,
+        tolerances.0,
+        tolerances.1,
+        local.max_iterations,
+        global.local.max_iterations,
+        global.max_attempts
+    );
+    md
+}
+
+/// Times every solver of `--solvers` (default: [`solver_names`]) on one robot and seed case,
+/// one row each; a solver that cannot be built for the robot is skipped with a note on
+/// stderr.
+fn case_rows(
+    args: &IkReportArgs,
+    robot: &robocal_kinematics::Robot,
+    robot_name: &str,
+    case: SeedCase,
+    local: &IkConfig,
+    global: &GlobalConfig,
+) -> Result<Vec<Timing>> {
+    let tolerances = (local.position_tolerance_m, local.rotation_tolerance_rad);
+    let problem = Problem::new(robot, case, args.targets, args.rng_seed);
+    let mut rows = Vec::new();
+    let kinds = match &args.solvers {
+        Some(list) => list
+            .split(',')
+            .map(|s| s.trim().parse::<SolverKind>())
+            .collect::<Result<Vec<_>, _>>()
+            .context("--solvers")?,
+        None => solver_names(),
+    };
+    for kind in kinds {
+        let name = kind.name();
+        let config = if kind.restarts() {
+            *global
+        } else {
+            GlobalConfig {
+                local: *local,
+                ..*global
+            }
+        };
+        let mut solver = match kind.build(robot.clone(), &config) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("{robot_name} {name}: skipped ({e})");
+                continue;
+            }
+        };
+        let t = time_solver(&mut *solver, &problem, tolerances);
+        eprintln!(
+            "{robot_name} {} {name}: {:.2} % median {} us mean {} us",
+            case.name(),
+            t.solve_rate_percent(),
+            us(t.median_ns),
+            us(t.mean_ns)
+        );
+        rows.push(t);
+    }
+    Ok(rows)
 }
 
 const BEGIN: &str = "<!-- ik-report:begin (generated by `cargo xtask ik-report`) -->";
