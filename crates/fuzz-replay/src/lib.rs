@@ -320,6 +320,52 @@ fn assert_proper(r: &Matrix3<f64>, method: Method, what: &str) {
 /// violation of the tolerance is many orders of magnitude above it.
 pub const RECHECK_ROUNDING: f64 = 1e-12;
 
+/// Joints within `limits` (lower, upper) drawn from the bytes: one `i16` each, mapped linearly
+/// onto the range.
+fn draw_joints(limits: &[(f64, f64)], b: &mut Bytes) -> Vec<f64> {
+    limits
+        .iter()
+        .map(|(lo, hi)| {
+            let u = (f64::from(b.i16()) + 32768.0) / 65535.0;
+            lo + u * (hi - lo)
+        })
+        .collect()
+}
+
+/// A pose drawn from the bytes: position `i16 * 1e-4` m, or with bit 4 of `sel` scaled by up
+/// to 1e300 (targets far beyond any reach); rotation the scaled axis `i16 * 1e-4` rad.
+fn draw_pose(b: &mut Bytes, sel: u8) -> Isometry3<f64> {
+    let scale = if sel & 16 == 0 {
+        1e-4
+    } else {
+        10f64.powi(i32::from(b.u8()) * 300 / 255)
+    };
+    let t = Translation3::new(
+        f64::from(b.i16()) * scale,
+        f64::from(b.i16()) * scale,
+        f64::from(b.i16()) * scale,
+    );
+    let axis = Vector3::new(
+        f64::from(b.i16()) * 1e-4,
+        f64::from(b.i16()) * 1e-4,
+        f64::from(b.i16()) * 1e-4,
+    );
+    Isometry3::from_parts(t, UnitQuaternion::from_scaled_axis(axis))
+}
+
+/// The rotation angle from `a` to `b`, computed apart from the solver: `R = R_a^T R_b`,
+/// `angle = atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2)`.
+fn rotation_angle_between(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
+    let r = a.rotation.to_rotation_matrix().into_inner().transpose()
+        * b.rotation.to_rotation_matrix().into_inner();
+    let vee = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
+    (0.5 * vee.norm()).atan2(0.5 * (r.trace() - 1.0))
+}
+
 /// IK property: byte 0 picks a built-in robot and the step rule; in one half of the inputs the
 /// target is the FK of joints drawn from the bytes (reachable), in the other a pose drawn from
 /// the bytes (mostly unreachable, some far beyond any reach); the seed is drawn from the bytes. A result that says
@@ -334,41 +380,16 @@ pub fn ik_fk_check(data: &[u8]) {
     };
     let n = robot.n_joints();
     let limits: Vec<(f64, f64)> = robot.limits().map(|l| (l.lower, l.upper)).collect();
-    let draw_joints = |b: &mut Bytes| -> Vec<f64> {
-        limits
-            .iter()
-            .map(|(lo, hi)| {
-                let u = (f64::from(b.i16()) + 32768.0) / 65535.0;
-                lo + u * (hi - lo)
-            })
-            .collect()
-    };
     let target = if sel & 4 == 0 {
-        let q = draw_joints(&mut b);
+        let q = draw_joints(&limits, &mut b);
         match robot.fk(&q) {
             Ok(t) => t,
             Err(e) => panic!("FK of {name} failed inside its limits: {e}"),
         }
     } else {
-        // Bit 4: scale the position by up to 1e300, for targets far beyond any reach.
-        let scale = if sel & 16 == 0 {
-            1e-4
-        } else {
-            10f64.powi(i32::from(b.u8()) * 300 / 255)
-        };
-        let t = Translation3::new(
-            f64::from(b.i16()) * scale,
-            f64::from(b.i16()) * scale,
-            f64::from(b.i16()) * scale,
-        );
-        let axis = Vector3::new(
-            f64::from(b.i16()) * 1e-4,
-            f64::from(b.i16()) * 1e-4,
-            f64::from(b.i16()) * 1e-4,
-        );
-        Isometry3::from_parts(t, UnitQuaternion::from_scaled_axis(axis))
+        draw_pose(&mut b, sel)
     };
-    let seed = draw_joints(&mut b);
+    let seed = draw_joints(&limits, &mut b);
     debug_assert_eq!(seed.len(), n);
     let config = IkConfig::default();
     let solution = if sel & 8 == 0 {
@@ -386,18 +407,7 @@ pub fn ik_fk_check(data: &[u8]) {
         .fk(&solution.q)
         .unwrap_or_else(|e| panic!("FK of a converged {name} solution failed: {e}"));
     let dp = (reached.translation.vector - target.translation.vector).norm();
-    let r = reached
-        .rotation
-        .to_rotation_matrix()
-        .into_inner()
-        .transpose()
-        * target.rotation.to_rotation_matrix().into_inner();
-    let vee = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    );
-    let angle = (0.5 * vee.norm()).atan2(0.5 * (r.trace() - 1.0));
+    let angle = rotation_angle_between(&reached, &target);
     assert!(
         dp <= config.position_tolerance_m + RECHECK_ROUNDING
             && angle <= config.rotation_tolerance_rad + RECHECK_ROUNDING,
