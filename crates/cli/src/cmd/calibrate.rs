@@ -91,6 +91,9 @@ the check); 1 infeasible (also an unreachable first waypoint); 2 bad input.";
 /// Arguments of `robocal calibrate` (see [`CELL_HELP`]).
 #[derive(Debug, clap::Args)]
 #[command(after_help = CELL_HELP)]
+#[command(mut_arg("frames", |a| a.conflicts_with("path").help(
+    "A frame the program uses but does not define, NAME=FILE.json (base_from_frame). Repeatable"
+)))]
 #[command(mut_arg("path_frame", |a| a.help(
     "Frame of the path: base or object (overrides the cell's `path_frame`; default base)"
 )))]
@@ -119,10 +122,8 @@ pub struct Args {
     /// reported per program line, and the corrected program is written into --out.
     #[arg(long, conflicts_with = "path")]
     program: Option<PathBuf>,
-    /// A frame the program uses but does not define, NAME=FILE.json (base_from_frame).
-    /// Repeatable.
-    #[arg(long = "frame", conflicts_with = "path")]
-    frames: Vec<String>,
+    #[command(flatten)]
+    frames: super::program::FrameArgs,
     /// How the program is corrected: targets (move every target; the default, or the cell's
     /// `mode`) or frame (change only the frame declarations the targets are relative to).
     #[arg(long, value_parser = mode_parser(), conflicts_with = "path")]
@@ -183,7 +184,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     // A bad --out (an input among the outputs, a folder robocal did not write) fails now, not
     // after the whole computation.
     let mut inputs = loaded.inputs.clone();
-    inputs.extend(crate::common::named_files(&args.frames));
+    inputs.extend(crate::common::named_files(&args.frames.frames));
     crate::common::check_out(&args.out, robocal_io::OutputKind::Directory, &inputs)?;
     let Some(pairs_file) = loaded.pairs.clone() else {
         bail!("no point pairs: give --pairs or `pairs` in the cell");
@@ -378,7 +379,7 @@ impl Run<'_> {
     fn program(&self, file: &FsPath) -> Result<ExitCode> {
         let cell = &self.loaded.cell;
         let program = load_program(file, None)?;
-        let frames = super::program::frame_map(&self.args.frames)?;
+        let frames = self.args.frames.frame_map()?;
         if !self.args.check.quiet {
             super::program::warn_unused_frames(&program, &frames);
         }

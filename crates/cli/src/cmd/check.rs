@@ -345,6 +345,9 @@ pub fn write_outputs(
 /// path stays within the allowed deviation (usable); 1 infeasible (also an unreachable first
 /// waypoint); 2 bad input. The report is printed in every case but 2.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("frames", |a| a.requires("program").help(
+    "With --program: a frame the program uses but does not define, NAME=FILE.json (base_from_frame). Repeatable"
+)))]
 #[command(mut_arg("tool", |a| a.help(
     "Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange follows the path"
 )))]
@@ -372,10 +375,8 @@ pub struct Args {
     /// correction C (real = C * virtual, `{"matrix": [[4x4]]}`, metres).
     #[arg(long, requires = "program")]
     pub transform: Option<PathBuf>,
-    /// With --program: a frame the program uses but does not define, NAME=FILE.json
-    /// (base_from_frame). Repeatable.
-    #[arg(long = "frame", requires = "program")]
-    pub frames: Vec<String>,
+    #[command(flatten)]
+    pub frames: super::program::FrameArgs,
     #[command(flatten)]
     pub tool: ToolArg,
     #[command(flatten)]

@@ -101,6 +101,15 @@ pub struct RobotArg {
     pub tool: ToolArg,
     #[command(flatten)]
     pub chain: ChainArgs,
+    #[command(flatten)]
+    pub frames: FrameArgs,
+}
+
+/// `--frame NAME=FILE.json`: the frames a program uses but does not define, declared here
+/// once for the program commands, `check --program` and `calibrate` (each with its own help)
+/// and read in one place ([`FrameArgs::frame_map`]).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct FrameArgs {
     /// A frame the program uses but does not define: NAME=FILE.json (base_from_frame, the
     /// `{"matrix": [[4x4]]}` metre JSON; NAME as `program show` prints it). Repeatable.
     #[arg(long = "frame")]
@@ -125,6 +134,17 @@ impl RobotArg {
     }
 
     /// The `--frame` map.
+    pub fn frame_map(&self) -> Result<HashMap<String, Isometry3<f64>>> {
+        self.frames.frame_map()
+    }
+}
+
+impl FrameArgs {
+    /// The frames by name (`base_from_frame`), each read from its file.
+    ///
+    /// # Errors
+    /// An entry that is not NAME=FILE.json, a file that cannot be read or is not a rigid
+    /// `base_from_object` transform.
     pub fn frame_map(&self) -> Result<HashMap<String, Isometry3<f64>>> {
         let mut map = HashMap::new();
         for spec in &self.frames {
@@ -442,7 +462,7 @@ fn program_inputs(
     let mut inputs: Vec<PathBuf> = vec![arg.program.clone()];
     inputs.extend(program.files.iter().map(|f| f.name.clone().into()));
     inputs.extend(robot.robot.iter().map(Into::into));
-    inputs.extend(crate::common::named_files(&robot.frames));
+    inputs.extend(crate::common::named_files(&robot.frames.frames));
     inputs.extend(transform.map(Path::to_path_buf));
     inputs
 }
@@ -757,17 +777,6 @@ pub fn program_base_path(
     }
     let frames = robot_arg.frame_map()?;
     Ok(base_path(program, &frames, robot.as_ref())?)
-}
-
-/// The `--frame NAME=FILE.json` map of `calibrate` and `check`.
-pub fn frame_map(frames: &[String]) -> Result<HashMap<String, Isometry3<f64>>> {
-    RobotArg {
-        robot: None,
-        tool: ToolArg::default(),
-        chain: ChainArgs::default(),
-        frames: frames.to_vec(),
-    }
-    .frame_map()
 }
 
 /// The rigid transform of a calibration's correction (an affine fit's is refused).
