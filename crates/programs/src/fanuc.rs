@@ -160,32 +160,72 @@ struct PosTok {
     col: usize,
 }
 
-/// Tokenises `src[from..to]` (the body of the `/POS` section); `line`/`line_start` are the
-/// 1-based line and byte offset of the line that contains `from`.
-fn tokenize_pos(
-    src: &[u8],
-    from: usize,
+/// The tokeniser of `src[from..to]` (the body of the `/POS` section), one token at a time.
+struct PosLexer<'a> {
+    src: &'a [u8],
+    file: &'a str,
+    /// Next byte to read.
+    i: usize,
     to: usize,
-    mut line: usize,
-    mut line_start: usize,
-    file: &str,
-) -> Result<Vec<PosTok>> {
-    let mut out = Vec::new();
-    let mut i = from;
-    while i < to {
-        let c = src[i];
-        if c == b'\n' {
-            i += 1;
-            line += 1;
-            line_start = i;
-            continue;
+    /// 1-based line of byte `i` and the byte offset where that line starts.
+    line: usize,
+    line_start: usize,
+}
+
+impl<'a> PosLexer<'a> {
+    /// A lexer over `src[from..to]`; `line`/`line_start` are the 1-based line and byte offset
+    /// of the line that contains `from`.
+    fn new(
+        src: &'a [u8],
+        from: usize,
+        to: usize,
+        line: usize,
+        line_start: usize,
+        file: &'a str,
+    ) -> PosLexer<'a> {
+        PosLexer {
+            src,
+            file,
+            i: from,
+            to,
+            line,
+            line_start,
         }
-        if c.is_ascii_whitespace() {
-            i += 1;
-            continue;
+    }
+
+    /// The next token, `None` at the end of the section.
+    fn next_token(&mut self) -> Result<Option<PosTok>> {
+        while self.i < self.to {
+            let c = self.src[self.i];
+            if c == b'\n' {
+                self.i += 1;
+                self.line += 1;
+                self.line_start = self.i;
+                continue;
+            }
+            if c.is_ascii_whitespace() {
+                self.i += 1;
+                continue;
+            }
+            let col = self.i - self.line_start + 1;
+            let start = self.i;
+            let kind = self.token_kind(c, col)?;
+            return Ok(Some(PosTok {
+                kind,
+                start,
+                end: self.i,
+                line: self.line,
+                col,
+            }));
         }
-        let col = i - line_start + 1;
-        let start = i;
+        Ok(None)
+    }
+
+    /// Reads the token that starts with byte `c` at `i` (column `col`), leaving `i` after it.
+    fn token_kind(&mut self, c: u8, col: usize) -> Result<PosKind> {
+        let (src, to, start) = (self.src, self.to, self.i);
+        let error = |reason: &str| parse_error(self.file, self.line, col, reason);
+        let mut i = start;
         let kind = if c.is_ascii_alphabetic() || c == b'_' || c == b'$' {
             while i < to && (src[i].is_ascii_alphanumeric() || src[i] == b'_' || src[i] == b'$') {
                 i += 1;
@@ -204,24 +244,18 @@ fn tokenize_pos(
             let glued = end < to
                 && (src[end].is_ascii_alphanumeric() || src[end] == b'.' || src[end] == b'_');
             if end == i || glued {
-                let bad_end = {
-                    let mut k = end;
-                    while k < to
-                        && (src[k].is_ascii_alphanumeric() || src[k] == b'.' || src[k] == b'_')
-                    {
-                        k += 1;
-                    }
-                    k
-                };
-                return Err(parse_error(
-                    file,
-                    line,
-                    col,
-                    &format!(
-                        "malformed number `{}`",
-                        String::from_utf8_lossy(&src[start..bad_end])
-                    ),
-                ));
+                let mut bad_end = end;
+                while bad_end < to
+                    && (src[bad_end].is_ascii_alphanumeric()
+                        || src[bad_end] == b'.'
+                        || src[bad_end] == b'_')
+                {
+                    bad_end += 1;
+                }
+                return Err(error(&format!(
+                    "malformed number `{}`",
+                    String::from_utf8_lossy(&src[start..bad_end])
+                )));
             }
             i = end;
             PosKind::Number
@@ -231,12 +265,7 @@ fn tokenize_pos(
                 i += 1;
             }
             if i >= to || src[i] != c {
-                return Err(parse_error(
-                    file,
-                    line,
-                    col,
-                    "quoted text not closed on its line",
-                ));
+                return Err(error("quoted text not closed on its line"));
             }
             i += 1;
             PosKind::Quoted
@@ -250,15 +279,9 @@ fn tokenize_pos(
             i += 1;
             PosKind::Punct(c)
         };
-        out.push(PosTok {
-            kind,
-            start,
-            end: i,
-            line,
-            col,
-        });
+        self.i = i;
+        Ok(kind)
     }
-    Ok(out)
 }
 
 /// End of the unsigned decimal `12`, `12.5`, `.5`, `1.0e-3` starting at `i`.
@@ -378,15 +401,78 @@ fn small_int(file: &SourceFile, t: &PosTok, what: &str) -> Result<u32> {
     })
 }
 
-/// Parses the `/POS` tokens into entries by position number; lines with a second motion
-/// group are returned for the not-understood list.
+/// Tokens lexed ahead at a time while the `/POS` section is read.
+const LEX_AHEAD: usize = 4096;
+
+/// Parses the `/POS` section into entries by position number; lines with a second motion
+/// group are returned for the not-understood list. The tokens are lexed as the entries are
+/// read, so that at most an entry and [`LEX_AHEAD`] tokens are held; the errors are those of
+/// lexing the whole section first and reading it afterwards (an entry that does not end
+/// before the tokens lexed so far is read again with more, up to the end of the section).
 fn parse_positions(
     file: &SourceFile,
     index: usize,
-    toks: &[PosTok],
+    mut lexer: PosLexer<'_>,
 ) -> Result<(HashMap<u32, PosEntry>, Vec<usize>)> {
     let mut out = HashMap::new();
     let mut multi_group = Vec::new();
+    let mut buf: Vec<PosTok> = Vec::new();
+    let mut pos = 0usize;
+    let mut done = false;
+    loop {
+        let window = &buf[pos..];
+        if !window.is_empty() {
+            match parse_position(file, index, window, &out) {
+                Ok(p) if p.next < window.len() || done => {
+                    if let Some(line) = p.multi_group_line
+                        && !multi_group.contains(&line)
+                    {
+                        multi_group.push(line);
+                    }
+                    out.insert(p.number, p.entry);
+                    pos += p.next;
+                    continue;
+                }
+                Err(e) if done => return Err(e),
+                _ => {}
+            }
+        } else if done {
+            return Ok((out, multi_group));
+        }
+        buf.drain(..pos);
+        pos = 0;
+        let want = buf.len() + LEX_AHEAD.max(buf.len());
+        while buf.len() < want {
+            match lexer.next_token()? {
+                Some(t) => buf.push(t),
+                None => {
+                    done = true;
+                    break;
+                }
+            }
+        }
+    }
+}
+
+/// One `/POS` entry read by [`parse_position`].
+struct ParsedPos {
+    /// Its position number `n` of `P[n]`.
+    number: u32,
+    entry: PosEntry,
+    /// Index of the token after its `;`.
+    next: usize,
+    /// Its line, when it has a motion group other than group 1.
+    multi_group_line: Option<usize>,
+}
+
+/// Reads the `/POS` entry `P[n]{ .. };` that starts at `toks[0]`; `known` holds the entries
+/// read before it.
+fn parse_position(
+    file: &SourceFile,
+    index: usize,
+    toks: &[PosTok],
+    known: &HashMap<u32, PosEntry>,
+) -> Result<ParsedPos> {
     let src = &file.bytes;
     let tx = |t: &PosTok| std::str::from_utf8(&src[t.start..t.end]).unwrap_or("");
     let err = |t: &PosTok, what: &str| {
@@ -409,8 +495,9 @@ fn parse_positions(
             &format!("{what}: the /POS section ends first"),
         )
     };
-    let mut i = 0usize;
-    while i < toks.len() {
+    let i = 0usize;
+    let mut multi_group = false;
+    {
         let head = toks[i];
         if !(head.kind == PosKind::Ident && tx(&head) == "P") {
             return Err(err(&head, "expected a position `P[n]{`"));
@@ -485,8 +572,8 @@ fn parse_positions(
                 && key[2..].bytes().all(|b| b.is_ascii_digit())
             {
                 group = key[2..].parse().unwrap_or(0);
-                if group != 1 && !multi_group.contains(&head.line) {
-                    multi_group.push(head.line);
+                if group != 1 {
+                    multi_group = true;
                 }
                 k += 2;
                 continue;
@@ -556,7 +643,7 @@ fn parse_positions(
         if semi.kind != PosKind::Punct(b';') {
             return Err(err(&semi, "expected `;` after `}`"));
         }
-        i = k + 1;
+        let next = k + 1;
         let field = |t: &PosTok| -> Result<NumberField> {
             let text = &src[t.start..t.end];
             let s = std::str::from_utf8(text).unwrap_or("");
@@ -650,18 +737,7 @@ fn parse_positions(
         } else {
             Target::Unknown(name.clone())
         };
-        if out
-            .insert(
-                n,
-                PosEntry {
-                    target,
-                    uf,
-                    ut,
-                    untaught,
-                },
-            )
-            .is_some()
-        {
+        if known.contains_key(&n) {
             return Err(parse_error(
                 &file.name,
                 head.line,
@@ -669,8 +745,18 @@ fn parse_positions(
                 &format!("{name} is defined twice in /POS"),
             ));
         }
+        Ok(ParsedPos {
+            number: n,
+            entry: PosEntry {
+                target,
+                uf,
+                ut,
+                untaught,
+            },
+            next,
+            multi_group_line: multi_group.then_some(head.line),
+        })
     }
-    Ok((out, multi_group))
 }
 
 // ---------------------------------------------------------------------------
@@ -766,6 +852,7 @@ fn read_file(
             .to_string(),
     };
     let mut positions = HashMap::new();
+    let mut pending: Vec<PendingPos> = Vec::new();
     let mut multi_group: Vec<usize> = Vec::new();
     if let Some(p) = pos {
         let from = file.line_range(p).end;
@@ -779,15 +866,15 @@ fn read_file(
         } else {
             (p + 1, from)
         };
-        let toks = tokenize_pos(
+        let lexer = PosLexer::new(
             &file.bytes,
             line_start.min(to),
             to,
             line,
             line_start,
             &file.name,
-        )?;
-        let (entries, multi) = parse_positions(file, index, &toks)?;
+        );
+        let (entries, multi) = parse_positions(file, index, lexer)?;
         positions = entries;
         not_understood.extend(multi.iter().map(|&l| nu(l)));
         multi_group = multi;
@@ -892,11 +979,17 @@ fn read_file(
         if letter == Some(b'A') {
             list(not_understood);
         }
-        let resolve =
-            |r: PosRef, at: usize| -> Result<(Target, Option<FrameRef>, Option<FrameRef>)> {
+        // A position of /POS is named here and put into the motion once the whole file is
+        // read (`fill_positions`); the motion holds an empty placeholder until then.
+        let resolve = |r: PosRef, at: usize| -> Result<Resolved> {
                 match r {
                     PosRef::Local(n) => match positions.get(&n) {
-                        Some(p) => Ok((p.target.clone(), frame_name(p.uf), tool_name(p.ut))),
+                        Some(p) => Ok((
+                            Target::Unknown(String::new()),
+                            Some(n),
+                            frame_name(p.uf),
+                            tool_name(p.ut),
+                        )),
                         None => Err(ProgramError::Undeclared {
                             at: file.location(at),
                             kind: "target",
@@ -906,14 +999,16 @@ fn read_file(
                     },
                     PosRef::Register(n) => Ok((
                         Target::Unknown(format!("PR[{n}]")),
+                        None,
                         frame_name(uframe),
                         tool_name(utool),
                     )),
                 }
             };
-        let (mut target, mut frame, mut tool) = resolve(first, first_at)?;
+        let (mut target, mut target_pos, mut frame, mut tool) = resolve(first, first_at)?;
         let mut refs = vec![first];
         let mut via = None;
+        let mut via_pos = None;
         let mut rest_start = first_end;
         let mut rest_end = e0;
         if letter == Some(b'C') {
@@ -925,16 +1020,21 @@ fn read_file(
                 not_understood.push(nu(line));
                 continue;
             };
-            let (t2, f2, tl2) = resolve(second, second_at)?;
+            let (t2, p2, f2, tl2) = resolve(second, second_at)?;
             refs.push(second);
             via = Some(target);
+            via_pos = target_pos;
             target = t2;
+            target_pos = p2;
             frame = f2.or(frame);
             tool = tl2.or(tool);
             rest_start = second_end;
             rest_end = e1;
         }
-        if matches!(first, PosRef::Register(_)) || matches!(target, Target::Unknown(_)) {
+        let position = |n: u32| positions.get(&n).map(|p| &p.target);
+        let target_ref = target_pos.and_then(position).unwrap_or(&target);
+        let via_ref = via_pos.and_then(position).or(via.as_ref());
+        if matches!(first, PosRef::Register(_)) || matches!(target_ref, Target::Unknown(_)) {
             list(not_understood);
         }
         let mut all_text = String::new();
@@ -972,7 +1072,7 @@ fn read_file(
             form = MotionForm::Relative;
             // A Cartesian increment along the user frame's axes that does not turn the tool
             // is corrected by turning it; anything else is flagged.
-            match (&target, letter) {
+            match (target_ref, letter) {
                 (Target::Cartesian(t), Some(b'J' | b'L'))
                     if t.fields.len() == 6 && t.fields[3..].iter().all(|f| f.value == 0.0) =>
                 {
@@ -1018,7 +1118,7 @@ fn read_file(
                     .into(),
             );
         }
-        let decl_lines = [Some(&target), via.as_ref()]
+        let decl_lines = [Some(target_ref), via_ref]
             .into_iter()
             .flatten()
             .filter_map(|t| match t {
@@ -1040,6 +1140,15 @@ fn read_file(
         }
         let speed_m_s = speed_of(&String::from_utf8_lossy(&file.bytes[rest_start..rest_end]));
         crate::limits::check_motion_count(motions.len(), file, line)?;
+        for (n, via) in [(target_pos, false), (via_pos, true)] {
+            if let Some(number) = n {
+                pending.push(PendingPos {
+                    motion: motions.len(),
+                    via,
+                    number,
+                });
+            }
+        }
         motions.push(Motion {
             kind,
             target,
@@ -1058,5 +1167,52 @@ fn read_file(
             increment,
         });
     }
+    fill_positions(motions, pending, positions);
     Ok(())
+}
+
+/// A target and where it comes from, as a motion line names it: the target (an empty
+/// placeholder for a `/POS` position), the position's number, its user frame and tool.
+type Resolved = (Target, Option<u32>, Option<FrameRef>, Option<FrameRef>);
+
+/// A motion's target (or via point) to be filled from a `/POS` position.
+struct PendingPos {
+    /// Index in the program's motions.
+    motion: usize,
+    /// The via point, not the end point.
+    via: bool,
+    /// The position number.
+    number: u32,
+}
+
+/// Puts each `/POS` position into the motions that name it, once the file is read: a copy
+/// for each use but the last, which takes the position itself (a position used once is then
+/// held once, not twice).
+fn fill_positions(
+    motions: &mut [Motion],
+    pending: Vec<PendingPos>,
+    mut positions: HashMap<u32, PosEntry>,
+) {
+    let mut uses: HashMap<u32, usize> = HashMap::with_capacity(pending.len());
+    for p in &pending {
+        *uses.entry(p.number).or_insert(0) += 1;
+    }
+    for p in &pending {
+        let Some(left) = uses.get_mut(&p.number) else {
+            continue;
+        };
+        *left -= 1;
+        let target = if *left == 0 {
+            positions.remove(&p.number).map(|e| e.target)
+        } else {
+            positions.get(&p.number).map(|e| e.target.clone())
+        };
+        if let (Some(target), Some(m)) = (target, motions.get_mut(p.motion)) {
+            if p.via {
+                m.via = Some(target);
+            } else {
+                m.target = target;
+            }
+        }
+    }
 }

@@ -159,46 +159,105 @@ impl Token {
     }
 }
 
-/// Splits RAPID source into tokens, dropping comments (`!` to the end of the line) and
-/// whitespace. Numbers are unsigned here; a sign is a separate `-`/`+` token.
-fn tokenize(src: &[u8], file: &str) -> Result<Vec<Token>> {
-    let mut tokens = Vec::with_capacity(src.len() / 3);
-    let mut i = 0usize;
-    let mut line = 1usize;
-    let mut line_start = 0usize;
-    let mut at_line_start = true;
-    let mut in_header = false;
-    while i < src.len() {
-        let c = src[i];
-        if c == b'\n' {
-            i += 1;
-            line += 1;
-            line_start = i;
-            at_line_start = true;
-            continue;
+/// The RAPID tokeniser: comments (`!` to the end of the line), whitespace and the `%%%`
+/// header block of .prg/.mod files are dropped. Numbers are unsigned here; a sign is a
+/// separate `-`/`+` token. It yields one token at a time, so a file is read without holding
+/// all of its tokens; [`Lexer::statement`] reads again the tokens of one statement found
+/// before.
+struct Lexer<'a> {
+    src: &'a [u8],
+    file: &'a str,
+    /// Next byte to read.
+    i: usize,
+    /// Where reading stops (the end of the file, or of a statement read again).
+    end: usize,
+    /// 1-based line of byte `i`.
+    line: usize,
+    /// Byte offset where that line starts.
+    line_start: usize,
+    at_line_start: bool,
+    in_header: bool,
+}
+
+impl<'a> Lexer<'a> {
+    /// A lexer over the whole file.
+    fn new(src: &'a [u8], file: &'a str) -> Lexer<'a> {
+        Lexer {
+            src,
+            file,
+            i: 0,
+            end: src.len(),
+            line: 1,
+            line_start: 0,
+            at_line_start: true,
+            in_header: false,
         }
-        if c == b' ' || c == b'\t' || c == b'\r' || c == 0x0c {
-            i += 1;
-            continue;
+    }
+
+    /// A lexer over the statement `stmt` of `file`: the same tokens, with the same lines and
+    /// columns, as the whole-file lexer gave for it. Its first byte starts a token, so the
+    /// whole-file lexer was outside a header there.
+    fn statement(file: &'a SourceFile, stmt: &Stmt) -> Lexer<'a> {
+        let (line, col) = file.line_col(stmt.start);
+        Lexer {
+            src: &file.bytes,
+            file: &file.name,
+            i: stmt.start,
+            end: stmt.end,
+            line,
+            line_start: stmt.start + 1 - col,
+            at_line_start: false,
+            in_header: false,
         }
-        let col = i - line_start + 1;
-        // `%%%` lines open and close the header block of .prg/.mod files; the VERSION and
-        // LANGUAGE lines between them are not RAPID statements.
-        if at_line_start && src[i..].starts_with(b"%%%") {
-            in_header = !in_header;
-            i = skip_to_eol(src, i);
-            continue;
+    }
+
+    /// The next token, `None` at the end.
+    fn next_token(&mut self) -> Result<Option<Token>> {
+        let src = self.src;
+        while self.i < self.end {
+            let c = src[self.i];
+            if c == b'\n' {
+                self.i += 1;
+                self.line += 1;
+                self.line_start = self.i;
+                self.at_line_start = true;
+                continue;
+            }
+            if c == b' ' || c == b'\t' || c == b'\r' || c == 0x0c {
+                self.i += 1;
+                continue;
+            }
+            // `%%%` lines open and close the header block of .prg/.mod files; the VERSION
+            // and LANGUAGE lines between them are not RAPID statements.
+            if self.at_line_start && src[self.i..].starts_with(b"%%%") {
+                self.in_header = !self.in_header;
+                self.i = skip_to_eol(src, self.i);
+                continue;
+            }
+            self.at_line_start = false;
+            if self.in_header || c == b'!' {
+                self.i = skip_to_eol(src, self.i);
+                continue;
+            }
+            let start = self.i;
+            let col = start - self.line_start + 1;
+            let kind = self.token_kind(c, col)?;
+            return Ok(Some(Token {
+                kind,
+                start,
+                end: self.i,
+                line: self.line,
+                col,
+            }));
         }
-        at_line_start = false;
-        if in_header {
-            i = skip_to_eol(src, i);
-            continue;
-        }
-        if c == b'!' {
-            i = skip_to_eol(src, i);
-            continue;
-        }
-        let start = i;
+        Ok(None)
+    }
+
+    /// Reads the token that starts with byte `c` at `i` (column `col`), leaving `i` after it.
+    fn token_kind(&mut self, c: u8, col: usize) -> Result<TokKind> {
+        let (src, start) = (self.src, self.i);
+        let error = |reason: &str| parse_error(self.file, self.line, col, reason);
+        let mut i = start;
         let kind = if c.is_ascii_alphabetic() || c == b'_' {
             while i < src.len() && (src[i].is_ascii_alphanumeric() || src[i] == b'_') {
                 i += 1;
@@ -207,21 +266,15 @@ fn tokenize(src: &[u8], file: &str) -> Result<Vec<Token>> {
         } else if c.is_ascii_digit()
             || (c == b'.' && src.get(i + 1).is_some_and(u8::is_ascii_digit))
         {
-            i = scan_number(src, i)
-                .ok_or_else(|| parse_error(file, line, col, "malformed number"))?;
+            i = scan_number(src, i).ok_or_else(|| error("malformed number"))?;
             // A letter, digit or point glued to a number (`12.5.3`, `1e`, `3x`) is a typo.
             if i < src.len() && (src[i].is_ascii_alphanumeric() || src[i] == b'_' || src[i] == b'.')
             {
                 let end = skip_word(src, i);
-                return Err(parse_error(
-                    file,
-                    line,
-                    col,
-                    &format!(
-                        "malformed number `{}`",
-                        String::from_utf8_lossy(&src[start..end])
-                    ),
-                ));
+                return Err(error(&format!(
+                    "malformed number `{}`",
+                    String::from_utf8_lossy(&src[start..end])
+                )));
             }
             TokKind::Number
         } else if c == b'"' {
@@ -229,12 +282,7 @@ fn tokenize(src: &[u8], file: &str) -> Result<Vec<Token>> {
             loop {
                 match src.get(i) {
                     None | Some(b'\n') | Some(b'\r') => {
-                        return Err(parse_error(
-                            file,
-                            line,
-                            col,
-                            "string not closed on its line",
-                        ));
+                        return Err(error("string not closed on its line"));
                     }
                     Some(b'"') if src.get(i + 1) == Some(&b'"') => i += 2,
                     Some(b'\\') if src.get(i + 1) == Some(&b'\\') => i += 2,
@@ -253,15 +301,9 @@ fn tokenize(src: &[u8], file: &str) -> Result<Vec<Token>> {
             i += 1;
             TokKind::Punct(c)
         };
-        tokens.push(Token {
-            kind,
-            start,
-            end: i,
-            line,
-            col,
-        });
+        self.i = i;
+        Ok(kind)
     }
-    Ok(tokens)
 }
 
 fn skip_to_eol(src: &[u8], mut i: usize) -> usize {
@@ -318,62 +360,113 @@ fn text<'a>(src: &'a [u8], t: &Token) -> &'a str {
     std::str::from_utf8(&src[t.start..t.end]).unwrap_or("")
 }
 
-/// Cuts the token stream into statements (half-open token index ranges). Routine heads
-/// (`PROC main()`), block keywords (`IF .. THEN`, `WHILE .. DO`, `ENDPROC`) and labels are
-/// statements of their own; everything else ends with `;`. Brackets must balance inside
-/// every statement.
-fn split_statements(src: &[u8], tokens: &[Token], file: &str) -> Result<Vec<(usize, usize)>> {
-    let mut out = Vec::new();
+/// Where the statement that starts at `tokens[0]` ends (the index after its last token).
+/// Routine heads (`PROC main()`), block keywords (`IF .. THEN`, `WHILE .. DO`, `ENDPROC`)
+/// and labels are statements of their own; everything else ends with `;`. Brackets must
+/// balance inside every statement. `tokens` runs to the end of the file, or far enough: an
+/// end before the last token given does not depend on the tokens after them.
+fn statement_end(src: &[u8], tokens: &[Token], file: &str) -> Result<usize> {
     let n = tokens.len();
-    let mut i = 0usize;
-    while i < n {
-        let start = i;
-        let mut j = i;
-        while j < n && (ident_is(src, &tokens[j], "LOCAL") || ident_is(src, &tokens[j], "TASK")) {
-            j += 1;
-        }
-        let head = tokens.get(j).copied().unwrap_or(tokens[start]);
-        let word = if head.kind == TokKind::Ident {
-            text(src, &head).to_ascii_uppercase()
-        } else {
-            String::new()
-        };
-        let end = match word.as_str() {
-            "MODULE" | "PROC" | "FUNC" | "TRAP" | "TEST" | "RECORD" => {
-                let mut k = j + 1;
-                while k < n && tokens[k].line == head.line {
-                    k += 1;
-                }
-                k
-            }
-            "ENDMODULE" | "ENDPROC" | "ENDFUNC" | "ENDTRAP" | "ENDIF" | "ENDWHILE" | "ENDFOR"
-            | "ENDTEST" | "ENDRECORD" | "ELSE" | "UNDO" | "BACKWARD" => j + 1,
-            "ERROR" => {
-                // `ERROR (ERR_A, ERR_B)`: the list closes at the first `)` after its `(`.
-                if tokens.get(j + 1).is_some_and(|t| t.is_punct(b'(')) {
-                    find_at_depth0(src, tokens, j + 2, file, |t| t.is_punct(b')'))? + 1
-                } else {
-                    j + 1
-                }
-            }
-            "DEFAULT" if tokens.get(j + 1).is_some_and(|t| t.is_punct(b':')) => j + 2,
-            "IF" | "ELSEIF" => {
-                find_at_depth0(src, tokens, j + 1, file, |t| {
-                    ident_is(src, t, "THEN") || t.is_punct(b';')
-                })? + 1
-            }
-            "WHILE" | "FOR" => {
-                find_at_depth0(src, tokens, j + 1, file, |t| ident_is(src, t, "DO"))? + 1
-            }
-            "CASE" => find_at_depth0(src, tokens, j + 1, file, |t| t.is_punct(b':'))? + 1,
-            _ if head.kind == TokKind::Ident && j + 1 < n && tokens[j + 1].is_punct(b':') => j + 2,
-            _ => find_at_depth0(src, tokens, j, file, |t| t.is_punct(b';'))? + 1,
-        };
-        check_brackets(src, &tokens[start..end], file)?;
-        out.push((start, end));
-        i = end;
+    let start = 0usize;
+    let mut j = start;
+    while j < n && (ident_is(src, &tokens[j], "LOCAL") || ident_is(src, &tokens[j], "TASK")) {
+        j += 1;
     }
-    Ok(out)
+    let head = tokens.get(j).copied().unwrap_or(tokens[start]);
+    let word = if head.kind == TokKind::Ident {
+        text(src, &head).to_ascii_uppercase()
+    } else {
+        String::new()
+    };
+    let end = match word.as_str() {
+        "MODULE" | "PROC" | "FUNC" | "TRAP" | "TEST" | "RECORD" => {
+            let mut k = j + 1;
+            while k < n && tokens[k].line == head.line {
+                k += 1;
+            }
+            k
+        }
+        "ENDMODULE" | "ENDPROC" | "ENDFUNC" | "ENDTRAP" | "ENDIF" | "ENDWHILE" | "ENDFOR"
+        | "ENDTEST" | "ENDRECORD" | "ELSE" | "UNDO" | "BACKWARD" => j + 1,
+        "ERROR" => {
+            // `ERROR (ERR_A, ERR_B)`: the list closes at the first `)` after its `(`.
+            if tokens.get(j + 1).is_some_and(|t| t.is_punct(b'(')) {
+                find_at_depth0(src, tokens, j + 2, file, |t| t.is_punct(b')'))? + 1
+            } else {
+                j + 1
+            }
+        }
+        "DEFAULT" if tokens.get(j + 1).is_some_and(|t| t.is_punct(b':')) => j + 2,
+        "IF" | "ELSEIF" => {
+            find_at_depth0(src, tokens, j + 1, file, |t| {
+                ident_is(src, t, "THEN") || t.is_punct(b';')
+            })? + 1
+        }
+        "WHILE" | "FOR" => {
+            find_at_depth0(src, tokens, j + 1, file, |t| ident_is(src, t, "DO"))? + 1
+        }
+        "CASE" => find_at_depth0(src, tokens, j + 1, file, |t| t.is_punct(b':'))? + 1,
+        _ if head.kind == TokKind::Ident && j + 1 < n && tokens[j + 1].is_punct(b':') => j + 2,
+        _ => find_at_depth0(src, tokens, j, file, |t| t.is_punct(b';'))? + 1,
+    };
+    check_brackets(src, &tokens[start..end], file)?;
+    Ok(end)
+}
+
+/// A statement found by the first reading of a file: the byte range from its first token's
+/// start to its last token's end, and whether it is a data declaration.
+#[derive(Debug, Clone, Copy)]
+struct Stmt {
+    start: usize,
+    end: usize,
+    decl: bool,
+}
+
+/// Tokens lexed ahead at a time while a file is cut into statements.
+const LEX_AHEAD: usize = 4096;
+
+/// Cuts `file` into statements, handing each one's tokens to `each` (the slice runs on
+/// past the statement's `end`, as far as the tokens are lexed) as soon as its end is known,
+/// so that at most a statement and [`LEX_AHEAD`] tokens are held. The errors are those of
+/// lexing the whole file first and cutting it afterwards: a statement that does not end
+/// before the tokens lexed so far is tried again with more, up to the end of the file.
+fn for_each_statement(
+    file: &SourceFile,
+    mut each: impl FnMut(&[Token], usize),
+) -> Result<()> {
+    let src = &file.bytes;
+    let mut lexer = Lexer::new(src, &file.name);
+    let mut buf: Vec<Token> = Vec::new();
+    let mut pos = 0usize;
+    let mut done = false;
+    loop {
+        let window = &buf[pos..];
+        if !window.is_empty() {
+            match statement_end(src, window, &file.name) {
+                Ok(end) if end < window.len() || done => {
+                    each(window, end);
+                    pos += end;
+                    continue;
+                }
+                Err(e) if done => return Err(e),
+                _ => {}
+            }
+        } else if done {
+            return Ok(());
+        }
+        buf.drain(..pos);
+        pos = 0;
+        let want = buf.len() + LEX_AHEAD.max(buf.len());
+        while buf.len() < want {
+            match lexer.next_token()? {
+                Some(t) => buf.push(t),
+                None => {
+                    done = true;
+                    break;
+                }
+            }
+        }
+    }
 }
 
 /// Index of the first token at or after `from` (outside brackets) that satisfies `stop`;
@@ -1021,6 +1114,8 @@ struct Collected {
     displaced: Option<String>,
     /// The condition under which the motions read now run (see [`Motion::condition`]).
     condition: Option<String>,
+    /// Motion targets to fill from declarations once every motion is read.
+    pending: Vec<PendingTarget>,
 }
 
 /// Reads a declaration statement `[LOCAL|TASK] CONST|PERS|VAR type name [{..}] [:= value];`.
@@ -1357,8 +1452,11 @@ fn is_unmodelled_motion(name: &str) -> bool {
 /// The outcome of reading a motion's target argument.
 enum Resolved {
     Target(Target),
-    /// A declared target shifted by a constant offset (`Offs`, `RelTool`).
-    Shifted(Target, TargetOffset),
+    /// A declared target, by its lower-case name: its value is put into the motion when every
+    /// motion is read ([`fill_declared_targets`]).
+    Declared(String),
+    /// A declared target (lower-case name) shifted by a constant offset (`Offs`, `RelTool`).
+    Shifted(String, TargetOffset),
     /// Not a literal or a declared name: kept as text, listed.
     Unknown(String),
 }
@@ -1381,8 +1479,8 @@ fn resolve_target(
             return Ok(Resolved::Unknown(name.to_string()));
         }
         return match data.get(&name.to_ascii_lowercase()) {
-            Some(Data::Rob(t)) if !absolute => Ok(Resolved::Target(Target::Cartesian(t.clone()))),
-            Some(Data::Joint(t)) if absolute => Ok(Resolved::Target(Target::Joints(t.clone()))),
+            Some(Data::Rob(_)) if !absolute => Ok(Resolved::Declared(name.to_ascii_lowercase())),
+            Some(Data::Joint(_)) if absolute => Ok(Resolved::Declared(name.to_ascii_lowercase())),
             Some(Data::Opaque(DataType::RobTarget)) if !absolute => {
                 Ok(Resolved::Unknown(name.to_string()))
             }
@@ -1435,7 +1533,7 @@ fn resolve_target(
         let func = ctx.tok_text(&first).to_ascii_lowercase();
         let base = ctx.tok_text(&toks[arg.from + 2]).to_ascii_lowercase();
         if (func == "offs" || func == "reltool")
-            && let Some(Data::Rob(t)) = data.get(&base)
+            && let Some(Data::Rob(_)) = data.get(&base)
             && let Some(d) = shift_numbers(ctx, arg.from + 4, arg.to - 1)
         {
             let offset = if func == "offs" {
@@ -1443,7 +1541,7 @@ fn resolve_target(
             } else {
                 TargetOffset::InTool
             };
-            return Ok(Resolved::Shifted(Target::Cartesian(t.clone()), offset));
+            return Ok(Resolved::Shifted(base, offset));
         }
     }
     Ok(Resolved::Unknown(ctx.range_text(arg.from, arg.to)))
@@ -1575,26 +1673,30 @@ fn motion(ctx: &Ctx, s: usize, e: usize, shape: MoveShape, out: &mut Collected) 
         return Ok(false);
     }
     let mut unknown = false;
-    let mut resolve = |arg: &Arg, out: &Collected| -> Result<(Target, Option<TargetOffset>)> {
+    // A declared target is named here and put in later (see `fill_declared_targets`); the
+    // motion holds an empty placeholder until then.
+    let placeholder = || Target::Unknown(String::new());
+    let mut resolve = |arg: &Arg, out: &Collected| -> Result<Resolving> {
         Ok(
             match resolve_target(ctx, arg, shape.absolute, &out.data, &out.params, line)? {
-                Resolved::Target(t) => (t, None),
-                Resolved::Shifted(t, o) => (t, Some(o)),
+                Resolved::Target(t) => (t, None, None),
+                Resolved::Declared(key) => (placeholder(), None, Some(key)),
+                Resolved::Shifted(key, o) => (placeholder(), Some(o), Some(key)),
                 Resolved::Unknown(text) => {
                     unknown = true;
-                    (Target::Unknown(text), None)
+                    (Target::Unknown(text), None, None)
                 }
             },
         )
     };
     // An offset of the via point is not modelled: only the end point's is kept.
-    let (via, via_shifted) = if circular {
-        let (v, o) = resolve(&args[shape.to_at - 1], out)?;
-        (Some(v), o.is_some())
+    let (via, via_shifted, via_key) = if circular {
+        let (v, o, key) = resolve(&args[shape.to_at - 1], out)?;
+        (Some(v), o.is_some(), key)
     } else {
-        (None, false)
+        (None, false, None)
     };
-    let (target, offset) = resolve(&args[shape.to_at], out)?;
+    let (target, offset, target_key) = resolve(&args[shape.to_at], out)?;
     let tool_arg = if shape.tool_last {
         &args[args.len() - 1]
     } else {
@@ -1657,8 +1759,74 @@ fn motion(ctx: &Ctx, s: usize, e: usize, shape: MoveShape, out: &mut Collected) 
     m.issues = issues;
     m.condition = out.condition.clone();
     crate::limits::check_motion_count(out.motions.len(), ctx.file, line)?;
+    let motion = out.motions.len();
+    for (key, via) in [(target_key, false), (via_key, true)] {
+        if let Some(key) = key {
+            out.pending.push(PendingTarget { motion, via, key });
+        }
+    }
     out.motions.push(m);
     Ok(true)
+}
+
+/// A target, its offset and the declaration to fill it from, as a motion argument reads.
+type Resolving = (Target, Option<TargetOffset>, Option<String>);
+
+/// A motion's target (or via point) to be filled from a declaration.
+struct PendingTarget {
+    /// Index in [`Collected::motions`].
+    motion: usize,
+    /// The via point, not the end point.
+    via: bool,
+    /// Lower-case name of the `robtarget` or `jointtarget`.
+    key: String,
+}
+
+/// Puts each declared target into the motions that name it, once every motion is read: a
+/// copy for each use but the last, which takes the declaration itself. A program whose
+/// targets are each used once then holds every target once, not twice.
+fn fill_declared_targets(out: &mut Collected) {
+    let pending = std::mem::take(&mut out.pending);
+    let mut uses: HashMap<&str, usize> = HashMap::with_capacity(pending.len());
+    for p in &pending {
+        *uses.entry(p.key.as_str()).or_insert(0) += 1;
+    }
+    for p in &pending {
+        let Some(left) = uses.get_mut(p.key.as_str()) else {
+            continue;
+        };
+        *left -= 1;
+        let data = if *left == 0 {
+            out.data.remove(&p.key)
+        } else {
+            out.data.get(&p.key).cloned()
+        };
+        let target = match data {
+            Some(Data::Rob(t)) => Target::Cartesian(t),
+            Some(Data::Joint(t)) => Target::Joints(t),
+            _ => continue,
+        };
+        let Some(m) = out.motions.get_mut(p.motion) else {
+            continue;
+        };
+        if p.via {
+            m.via = Some(target);
+        } else {
+            m.target = target;
+        }
+    }
+}
+
+/// The lower-case name of the routine the statement `ctx.tokens[..end]` opens (`[LOCAL]
+/// PROC name`), if it opens one.
+fn routine_name(ctx: &Ctx, end: usize) -> Option<String> {
+    let (src, tokens) = (ctx.src(), ctx.tokens);
+    let mut h = 0;
+    while h < end && (ident_is(src, &tokens[h], "LOCAL") || ident_is(src, &tokens[h], "TASK")) {
+        h += 1;
+    }
+    (h + 1 < end && ["PROC", "FUNC", "TRAP"].iter().any(|w| ident_is(src, &tokens[h], w)))
+        .then(|| text(src, &tokens[h + 1]).to_ascii_lowercase())
 }
 
 /// Where the instruction of a compact `IF cond instruction;` starts, `tokens[from..to]` being
@@ -1732,25 +1900,40 @@ fn is_structural(word: &str) -> bool {
 
 fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
     let mut out = Collected::default();
-    let mut lexed = Vec::with_capacity(files.len());
-    for file in &files {
-        let tokens = tokenize(&file.bytes, &file.name)?;
-        let statements = split_statements(&file.bytes, &tokens, &file.name)?;
-        lexed.push((tokens, statements));
+    // Declarations first: RAPID data may be declared after the routines that use it. The
+    // same reading cuts the files into statements and collects the routines the program
+    // defines (a statement naming one is a call that may move). An error of a declaration
+    // is reported only once every file is lexed and cut, as lexing errors come first.
+    let mut statements: Vec<Vec<Stmt>> = Vec::with_capacity(files.len());
+    let mut routines: Vec<String> = Vec::new();
+    let mut decl_error: Option<ProgramError> = None;
+    for (index, file) in files.iter().enumerate() {
+        let mut stmts = Vec::new();
+        for_each_statement(file, |tokens, end| {
+            let ctx = Ctx {
+                file,
+                index,
+                tokens,
+            };
+            let decl = decl_error.is_none()
+                && declaration(&ctx, 0, end, &mut out).unwrap_or_else(|e| {
+                    decl_error = Some(e);
+                    false
+                });
+            if let Some(name) = routine_name(&ctx, end) {
+                routines.push(name);
+            }
+            stmts.push(Stmt {
+                start: tokens[0].start,
+                end: tokens[end - 1].end,
+                decl,
+            });
+        })?;
+        stmts.shrink_to_fit();
+        statements.push(stmts);
     }
-    // Declarations first: RAPID data may be declared after the routines that use it.
-    let mut is_decl = Vec::with_capacity(files.len());
-    for (index, (file, (tokens, statements))) in files.iter().zip(&lexed).enumerate() {
-        let ctx = Ctx {
-            file,
-            index,
-            tokens,
-        };
-        let mut flags = Vec::with_capacity(statements.len());
-        for &(s, e) in statements {
-            flags.push(declaration(&ctx, s, e, &mut out)?);
-        }
-        is_decl.push(flags);
+    if let Some(e) = decl_error {
+        return Err(e);
     }
     // Per-routine state: its name, its parameters, the nesting of IF/WHILE/FOR/TEST in it and
     // whether a motion or a call has run in it yet (for assignments of work objects).
@@ -1761,41 +1944,29 @@ fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
     let mut handler: Option<String> = None;
     let mut moved_in_routine = false;
     let mut wobj_assigned: HashMap<String, usize> = HashMap::new();
-    // The routines the program defines: a statement naming one is a call that may move.
-    let mut routines: Vec<String> = Vec::new();
-    for (file, (tokens, statements)) in files.iter().zip(&lexed) {
-        for &(s, e) in statements {
-            let mut h = s;
-            while h < e
-                && (ident_is(&file.bytes, &tokens[h], "LOCAL")
-                    || ident_is(&file.bytes, &tokens[h], "TASK"))
-            {
-                h += 1;
-            }
-            if h + 1 < e
-                && ["PROC", "FUNC", "TRAP"]
-                    .iter()
-                    .any(|w| ident_is(&file.bytes, &tokens[h], w))
-            {
-                routines.push(text(&file.bytes, &tokens[h + 1]).to_ascii_lowercase());
-            }
-        }
-    }
     let mut wobj_runtime: HashMap<String, (usize, usize)> = HashMap::new();
     // What each routine does, in its order: the motions it reads and the calls it makes.
     let mut calls = CallGraph::default();
     let mut target_runtime: HashMap<String, (usize, usize)> = HashMap::new();
-    for (index, (file, (tokens, statements))) in files.iter().zip(&lexed).enumerate() {
-        let ctx = Ctx {
-            file,
-            index,
-            tokens,
-        };
-        for (k, &(s, e)) in statements.iter().enumerate() {
+    let mut tokens: Vec<Token> = Vec::new();
+    for (index, (file, stmts)) in files.iter().zip(&statements).enumerate() {
+        for stmt in stmts {
             calls.take_motions(&routine, out.motions.len());
-            if is_decl[index][k] {
+            if stmt.decl {
                 continue;
             }
+            tokens.clear();
+            let mut lexer = Lexer::statement(file, stmt);
+            while let Some(t) = lexer.next_token()? {
+                tokens.push(t);
+            }
+            let tokens = &tokens[..];
+            let ctx = Ctx {
+                file,
+                index,
+                tokens,
+            };
+            let (s, e) = (0usize, tokens.len());
             // A compact `IF cond instruction;`: the instruction is read as a statement of its
             // own that runs only if `cond` holds.
             let mut s = s;
@@ -2090,6 +2261,7 @@ fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
         }
     }
     calls.take_motions(&routine, out.motions.len());
+    fill_declared_targets(&mut out);
     follow_calls(&calls, &files, &mut out);
     // Work objects assigned once, unconditionally, at the start of `main`: the motions in
     // them use the assigned value.
@@ -2168,7 +2340,10 @@ struct CallGraph {
 impl CallGraph {
     /// The motions read since the last call belong to `routine`.
     fn take_motions(&mut self, routine: &str, n_motions: usize) {
-        let list = self.events.entry(routine.to_string()).or_default();
+        let list = match self.events.get_mut(routine) {
+            Some(list) => list,
+            None => self.events.entry(routine.to_string()).or_default(),
+        };
         list.extend((self.taken..n_motions).map(Event::Motion));
         self.taken = n_motions.max(self.taken);
     }

@@ -458,11 +458,44 @@ fn location(file: &SourceFile, line: usize) -> Location {
     }
 }
 
+/// The `//POS` positions of a job, with the number of motion lines left that name each: a
+/// position is copied into each motion that names it but the last, which takes it.
+struct Positions {
+    by_number: HashMap<u32, Position>,
+    uses_left: HashMap<u32, usize>,
+}
+
+impl Positions {
+    /// The positions and the motion lines that will name them.
+    fn new(by_number: HashMap<u32, Position>, lines: &[MoveLine]) -> Positions {
+        let mut uses_left = HashMap::with_capacity(by_number.len());
+        for (n, _) in lines.iter().filter_map(|l| l.c) {
+            *uses_left.entry(n).or_insert(0usize) += 1;
+        }
+        Positions {
+            by_number,
+            uses_left,
+        }
+    }
+
+    /// The position numbered `n` for a motion that names it: a copy, or the position itself
+    /// when no later motion line names it.
+    fn take(&mut self, n: u32) -> Option<Position> {
+        let left = self.uses_left.get_mut(&n)?;
+        *left = left.saturating_sub(1);
+        if *left == 0 {
+            self.by_number.remove(&n)
+        } else {
+            self.by_number.get(&n).cloned()
+        }
+    }
+}
+
 /// The target of a motion line: the position it names.
 fn target_of(
     file: &SourceFile,
     m: &MoveLine,
-    positions: &HashMap<u32, Position>,
+    positions: &mut Positions,
 ) -> Result<(Target, Option<FrameRef>, Option<FrameRef>)> {
     let Some((n, at)) = m.c else {
         let (_, t) = trimmed(file, m.line);
@@ -475,7 +508,7 @@ fn target_of(
             None,
         ));
     };
-    match positions.get(&n) {
+    match positions.take(n) {
         None => Err(ProgramError::Undeclared {
             at: file.location(at),
             kind: "target",
@@ -494,11 +527,7 @@ fn target_of(
             target,
             frame,
             tool,
-        }) => Ok((
-            Target::Cartesian(target.clone()),
-            frame.clone(),
-            tool.clone(),
-        )),
+        }) => Ok((Target::Cartesian(target), frame, tool)),
     }
 }
 
@@ -508,7 +537,7 @@ fn arc(
     file: &SourceFile,
     index: usize,
     run: &[MoveLine],
-    positions: &HashMap<u32, Position>,
+    positions: &mut Positions,
     not_understood: &mut Vec<NotUnderstood>,
 ) -> Result<[Motion; 2]> {
     let refuse = |line: usize, reason: String| ProgramError::Syntax {
@@ -564,7 +593,7 @@ fn assemble(
     file: &SourceFile,
     index: usize,
     lines: Vec<MoveLine>,
-    positions: &HashMap<u32, Position>,
+    positions: &mut Positions,
     not_understood: &mut Vec<NotUnderstood>,
 ) -> Result<Vec<Motion>> {
     let mut motions = Vec::new();
@@ -699,13 +728,13 @@ pub(crate) fn parse_inform(files: Vec<SourceFile>) -> Result<Program> {
                 lines.push(m);
             }
         }
-        motions.extend(assemble(
-            file,
-            index,
-            lines,
-            &positions,
-            &mut not_understood,
-        )?);
+        let mut positions = Positions::new(positions, &lines);
+        let read = assemble(file, index, lines, &mut positions, &mut not_understood)?;
+        if motions.is_empty() {
+            motions = read;
+        } else {
+            motions.extend(read);
+        }
     }
     not_understood.sort_by_key(|n| (n.file, n.line));
     let mut program = Program::new(NAME, files);
