@@ -49,8 +49,7 @@ def krl(n, out):
     src = [
         "&ACCESS RVP\r\n",
         "DEF big( )\r\n",
-        "$BASE = BASE_DATA[1]\r\n",
-        "$TOOL = TOOL_DATA[1]\r\n",
+        "$BASE = {X 400.0, Y -50.0, Z 300.0, A 0.0, B 0.0, C 0.0}\r\n",
         "PTP {A1 0.0, A2 -90.0, A3 90.0, A4 0.0, A5 45.0, A6 0.0}\r\n",
     ]
     dat = ["DEFDAT big\r\n"]
