@@ -204,8 +204,8 @@ impl Reader {
     fn compact_if(&mut self, ctx: &Ctx) -> Option<(usize, Option<String>)> {
         let tokens = ctx.tokens;
         let e = tokens.len();
-        if !(ident_is(ctx.src(), &tokens[0], "IF")
-            && !tokens.iter().any(|t| ident_is(ctx.src(), t, "THEN")))
+        if !ident_is(ctx.src(), &tokens[0], "IF")
+            || tokens.iter().any(|t| ident_is(ctx.src(), t, "THEN"))
         {
             return Some((0, None));
         }
