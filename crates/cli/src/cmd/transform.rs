@@ -147,7 +147,7 @@ fn moved_csv(
             let value = p[k] / c.factor;
             if !value.is_finite() {
                 bail!(
-                    "{source}:{line}: the moved {} is not a finite number in the column's unit                      ({}); the transform moves the path out of range; nothing written",
+                    "{source}:{line}: the moved {} is not a finite number in the column's unit ({}); the transform moves the path out of range; nothing written",
                     c.header,
                     p[k]
                 );
