@@ -493,8 +493,9 @@ pub struct Motion {
     /// runs the file top to bottom, or for a motion the entry routine never reaches.
     pub execution: Option<usize>,
     /// A Cartesian increment the motion moves by from where the robot is (its form is then
-    /// [`MotionForm::Relative`]), when the reader could read it.
-    pub increment: Option<Increment>,
+    /// [`MotionForm::Relative`]), when the reader could read it. Boxed: few motions have one,
+    /// and inline it would add about 230 bytes to every motion of a program.
+    pub increment: Option<Box<Increment>>,
 }
 
 impl Motion {

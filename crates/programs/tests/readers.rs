@@ -590,7 +590,7 @@ fn krl_increments_are_turned_in_the_frame_and_kept_in_the_tool() {
         Target::Cartesian(t) => kuka(&t.fields.iter().map(|f| f.value).collect::<Vec<_>>()),
         other => panic!("{other:?}"),
     };
-    let d = again.motions[1].increment.unwrap().vector();
+    let d = again.motions[1].increment.as_ref().unwrap().vector();
     let reached = Translation3::from(d) * new_start;
     assert!(
         close(&reached, &(m * goes)),

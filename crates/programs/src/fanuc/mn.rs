@@ -448,7 +448,7 @@ impl MnReader<'_> {
             issues,
             condition: None,
             execution: None,
-            increment,
+            increment: increment.map(Box::new),
         });
         Ok(())
     }

@@ -189,7 +189,7 @@ impl<'a> Parser<'a> {
             m.frame_source = FrameSource::of(&m.frame);
             m.tool = self.tool.clone();
             m.form = MotionForm::Relative;
-            m.increment = Some(increment);
+            m.increment = Some(Box::new(increment));
             crate::limits::check_motion_count(self.program.motions.len(), &self.files[fi], line)?;
             self.program.motions.push(m);
             return Ok(());
