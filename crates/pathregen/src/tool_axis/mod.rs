@@ -83,12 +83,8 @@ use crate::verdict::sample_reasons;
 mod dense;
 mod profile;
 
-#[cfg(test)]
-use dense::psi_at;
 use dense::{remap, rotated_path, segment_rotations};
 use profile::best_profile;
-#[cfg(test)]
-use profile::max_index_step;
 
 /// The most knots (waypoints plus intermediate points) a search uses.
 pub const MAX_TOOL_AXIS_KNOTS: usize = 2000;
@@ -525,18 +521,30 @@ pub fn search_tool_axis<R: StepRule + Sync + ?Sized>(
             rotation: as_programmed.finish(rotation),
         })
     } else {
-        let mut rotation = ToolAxisRotation::unrotated(
-            &path,
-            true,
-            ToolAxisOutcome::NoImprovement,
-            "not feasible as programmed; the best rotation about the tool axis found was not better: kept as programmed".into(),
-            *axis,
-        );
-        rotation.searched = true;
-        rotation.knots = knots.len();
-        rotation.candidates = angles.len();
+        let rotation = not_improved(&path, knots.len(), angles.len(), axis);
         Ok(as_programmed.keep(programmed, rotation))
     }
+}
+
+/// The rotation section of a path kept as programmed because the best rotation about the tool
+/// axis, searched over `knots` knots of `candidates` angles each, was not better.
+fn not_improved(
+    path: &Path,
+    knots: usize,
+    candidates: usize,
+    axis: &ToolAxisParams,
+) -> ToolAxisRotation {
+    let mut rotation = ToolAxisRotation::unrotated(
+        path,
+        true,
+        ToolAxisOutcome::NoImprovement,
+        "not feasible as programmed; the best rotation about the tool axis found was not better: kept as programmed".into(),
+        *axis,
+    );
+    rotation.searched = true;
+    rotation.knots = knots;
+    rotation.candidates = candidates;
+    rotation
 }
 
 /// The verdict of the path as programmed, measured with the tool axis free, and its rotation
@@ -835,6 +843,8 @@ fn score_nodes(
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
+    use super::dense::psi_at;
+    use super::profile::max_index_step;
     use super::*;
 
     #[test]
