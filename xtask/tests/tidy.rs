@@ -206,45 +206,34 @@ fn normalise(path: &Path) -> PathBuf {
 /// many lines, signature to closing brace, are counted against [`MAX_LONG_FUNCTIONS`].
 const LONG_FUNCTION_LINES: usize = 80;
 
-/// No function may be longer than this, except the ones listed in [`LONG_FUNCTIONS_TO_SPLIT`].
+/// No function may be longer than this.
 const MAX_FUNCTION_LINES: usize = 120;
 
-/// At most this many functions over [`LONG_FUNCTION_LINES`], once the list below is empty.
+/// At most this many functions over [`LONG_FUNCTION_LINES`] in the workspace.
 const MAX_LONG_FUNCTIONS: usize = 10;
 
-/// The functions over [`MAX_FUNCTION_LINES`] that are still to be split, as
-/// `path::name` with their length today: each may shrink but not grow, and none may be added.
-/// When one is split, its entry goes.
-const LONG_FUNCTIONS_TO_SPLIT: &[(&str, usize)] = &[
-    ("crates/programs/src/krl.rs::statement", 268),
-    ("crates/kinematics/src/xmlscan.rs::scan", 243),
-    ("crates/programs/src/urscript.rs::statement", 195),
-    ("crates/registration/src/uncertainty/mod.rs::new", 166),
-    ("crates/programs/src/rapid.rs::declaration", 166),
-    ("crates/programs/src/correct.rs::run", 170),
-    ("crates/python/src/ik.rs::solve", 142),
-    ("crates/io/src/path_csv.rs::parse_record", 142),
-    ("crates/report/src/figures.rs::draw_panel", 138),
-    ("crates/pathregen/src/tool_axis.rs::search_tool_axis", 133),
-    ("crates/ik/src/solver.rs::iterate", 132),
-    ("crates/cli/src/cmd/program.rs::transform", 132),
-    ("crates/python/src/register.rs::register", 130),
-    ("crates/pathregen/src/verdict.rs::verdict", 141),
-    ("crates/robocal/src/program.rs::calibrate_program", 144),
-    ("crates/io/src/cell.rs::parse", 126),
-    ("crates/programs/src/fanuc.rs::parse_positions", 292),
-    ("crates/programs/src/fanuc.rs::read_file", 331),
-    ("crates/programs/src/rapid.rs::parse_rapid", 408),
-    ("crates/registration/src/tcp.rs::calibrate_tcp", 333),
-    ("crates/report/src/render.rs::blocks", 376),
-    ("crates/programs/src/correct.rs::frame_mode", 132),
-    ("crates/io/src/tcp_poses.rs::parse_tcp_poses_csv", 122),
-    ("crates/programs/src/rapid.rs::follow_calls", 160),
-];
-
-/// The number of functions over [`LONG_FUNCTION_LINES`] today: it may fall, not rise, until it
-/// reaches [`MAX_LONG_FUNCTIONS`].
-const LONG_FUNCTIONS_TODAY: usize = 61;
+/// Where a source's test module starts: the first `#[cfg(test)]` line whose next non-blank
+/// line declares a module (a `#[cfg(test)]` on an import or a function does not end the code
+/// that counts). The length of `text` when it has none.
+fn test_module_start(text: &str) -> usize {
+    let mut offset = 0;
+    let mut lines = text.split_inclusive('\n').peekable();
+    while let Some(line) = lines.next() {
+        if line.trim() == "#[cfg(test)]" {
+            let next = lines.clone().map(str::trim).find(|l| !l.is_empty());
+            let is_module = next.is_some_and(|l| {
+                l.starts_with("mod ")
+                    || l.starts_with("pub mod ")
+                    || l.starts_with("pub(crate) mod ")
+            });
+            if is_module {
+                return offset;
+            }
+        }
+        offset += line.len();
+    }
+    text.len()
+}
 
 /// One function of a Rust source: its name, first line (1-based) and length in lines.
 struct FunctionSpan {
@@ -260,7 +249,7 @@ fn function_spans(text: &str) -> Vec<FunctionSpan> {
     let code = code_only(text);
     let bytes = code.as_bytes();
     let line_of = |pos: usize| code[..pos].bytes().filter(|b| *b == b'\n').count() + 1;
-    let test_module = code.find("#[cfg(test)]").unwrap_or(code.len());
+    let test_module = test_module_start(&code);
     let mut out = Vec::new();
     let mut i = 0;
     while let Some(rel) = code[i..test_module].find("fn ") {
@@ -432,10 +421,7 @@ fn the_function_length_scanner_sees_through_strings_comments_and_literals() {
 #[test]
 fn functions_stay_short() {
     let mut over_limit = Vec::new();
-    let mut long = 0;
-    let mut listed: std::collections::HashMap<&str, usize> =
-        LONG_FUNCTIONS_TO_SPLIT.iter().copied().collect();
-    let mut seen = std::collections::HashSet::new();
+    let mut long = Vec::new();
     for path in repo_files() {
         let rel = relative(&path);
         let in_src = rel.contains("/src/") && !rel.starts_with("fuzz/");
@@ -446,65 +432,36 @@ fn functions_stay_short() {
             continue;
         };
         for f in function_spans(&text) {
+            let at = format!("{rel}:{}: fn {} ({} lines)", f.line, f.name, f.lines);
+            if f.lines > MAX_FUNCTION_LINES {
+                over_limit.push(at.clone());
+            }
             if f.lines > LONG_FUNCTION_LINES {
-                long += 1;
-                eprintln!(
-                    "over {LONG_FUNCTION_LINES} lines: {rel}:{}: fn {} ({} lines)",
-                    f.line, f.name, f.lines
-                );
-            }
-            if f.lines <= MAX_FUNCTION_LINES {
-                continue;
-            }
-            let key = format!("{rel}::{}", f.name);
-            match listed.get(key.as_str()) {
-                Some(&was) if f.lines <= was && seen.insert(key.clone()) => {}
-                Some(&was) => over_limit.push(format!(
-                    "{rel}:{}: fn {} has {} lines; it is listed to be split at {was} and may not grow",
-                    f.line, f.name, f.lines
-                )),
-                None => over_limit.push(format!(
-                    "{rel}:{}: fn {} has {} lines (at most {MAX_FUNCTION_LINES}): split it",
-                    f.line, f.name, f.lines
-                )),
+                eprintln!("over {LONG_FUNCTION_LINES} lines: {at}");
+                long.push(at);
             }
         }
     }
-    listed.retain(|k, _| !seen.contains(*k));
-    assert!(over_limit.is_empty(), "{}", over_limit.join("\n"));
     assert!(
-        listed.is_empty(),
-        "these functions are split or gone: remove them from LONG_FUNCTIONS_TO_SPLIT:\n{}",
-        listed.keys().copied().collect::<Vec<_>>().join("\n")
+        over_limit.is_empty(),
+        "functions over {MAX_FUNCTION_LINES} lines: split them\n{}",
+        over_limit.join("\n")
     );
-    let allowed = LONG_FUNCTIONS_TODAY.max(MAX_LONG_FUNCTIONS);
     assert!(
-        long <= allowed,
-        "{long} functions are over {LONG_FUNCTION_LINES} lines (at most {allowed}): split the new ones"
+        long.len() <= MAX_LONG_FUNCTIONS,
+        "{} functions are over {LONG_FUNCTION_LINES} lines (at most {MAX_LONG_FUNCTIONS}): split the new ones\n{}",
+        long.len(),
+        long.join("\n")
     );
 }
 
 /// No source file of library or binary code is longer than this many lines (its `#[cfg(test)]`
-/// module not counted), except the ones listed in [`LONG_FILES_TO_SPLIT`].
+/// module not counted).
 const MAX_FILE_LINES: usize = 1000;
-
-/// The source files over [`MAX_FILE_LINES`] that are still to be split, with their length
-/// today: each may shrink but not grow; when one is split, its entry goes.
-const LONG_FILES_TO_SPLIT: &[(&str, usize)] = &[
-    ("crates/robocal/src/program.rs", 1003),
-    ("crates/programs/src/fanuc.rs", 1062),
-    ("crates/programs/src/rapid.rs", 2408),
-    ("crates/report/src/figures.rs", 1449),
-    ("crates/programs/src/correct.rs", 1420),
-    ("crates/pathregen/src/tool_axis.rs", 1097),
-    ("crates/programs/src/krl.rs", 1238),
-];
 
 #[test]
 fn files_stay_short() {
     let mut problems = Vec::new();
-    let listed: std::collections::HashMap<&str, usize> =
-        LONG_FILES_TO_SPLIT.iter().copied().collect();
     for path in repo_files() {
         let rel = relative(&path);
         if path.extension().is_none_or(|e| e != "rs") || !rel.contains("/src/") {
@@ -514,22 +471,11 @@ fn files_stay_short() {
             continue;
         };
         // Lines of code outside the file's `#[cfg(test)]` module (tests do not count).
-        let n = text
-            .lines()
-            .take_while(|l| l.trim() != "#[cfg(test)]")
-            .count();
-        match listed.get(rel.as_str()) {
-            Some(&was) if n > was => problems.push(format!(
-                "{rel}: {n} lines; it is listed to be split at {was} and may not grow"
-            )),
-            Some(&was) if n <= MAX_FILE_LINES => problems.push(format!(
-                "{rel}: {n} lines (listed at {was}): remove it from LONG_FILES_TO_SPLIT"
-            )),
-            Some(_) => {}
-            None if n > MAX_FILE_LINES => problems.push(format!(
+        let n = text[..test_module_start(&text)].lines().count();
+        if n > MAX_FILE_LINES {
+            problems.push(format!(
                 "{rel}: {n} lines (at most {MAX_FILE_LINES}): split it into modules"
-            )),
-            None => {}
+            ));
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
