@@ -15,7 +15,7 @@ use robocal_ik::{GlobalConfig, IkConfig, SolverKind, StepRuleKind};
 
 /// Arguments of `cargo xtask ik-report`.
 #[derive(Debug, clap::Args)]
-pub struct IkReportArgs {
+pub(crate) struct IkReportArgs {
     /// Targets per robot and case.
     #[arg(long, default_value_t = 2000)]
     pub targets: usize,
@@ -80,7 +80,7 @@ fn table(rows: &[Timing]) -> String {
 }
 
 /// Runs the report.
-pub fn run(args: IkReportArgs, root: PathBuf) -> Result<ExitCode> {
+pub(crate) fn run(args: IkReportArgs, root: PathBuf) -> Result<ExitCode> {
     let local = IkConfig::default();
     let global = GlobalConfig::default();
     let mut md = header(&args, &local, &global);

@@ -11,7 +11,7 @@ use robocal_kinematics::{
 
 /// `--base-link` / `--tip-link`: which chain of a URDF tree is the robot.
 #[derive(Debug, Clone, Default, clap::Args)]
-pub struct ChainArgs {
+pub(crate) struct ChainArgs {
     /// First link of the chain in a URDF (the robot base frame); default: the tree's root.
     #[arg(long)]
     pub base_link: Option<String>,
@@ -23,7 +23,7 @@ pub struct ChainArgs {
 
 impl ChainArgs {
     /// The selection these flags make.
-    pub fn selection(&self) -> ChainSelection {
+    pub(crate) fn selection(&self) -> ChainSelection {
         ChainSelection {
             base_link: self.base_link.clone(),
             tip_link: self.tip_link.clone(),
@@ -35,7 +35,7 @@ impl ChainArgs {
 /// one and parsed in one place ([`ToolArg::tool`]). A subcommand whose default differs says
 /// so in its help (`#[command(mut_arg("tool", ...))]`).
 #[derive(Debug, Clone, Default, clap::Args)]
-pub struct ToolArg {
+pub(crate) struct ToolArg {
     /// Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees.
     #[arg(long, allow_hyphen_values = true)]
     pub tool: Option<String>,
@@ -43,7 +43,7 @@ pub struct ToolArg {
 
 impl ToolArg {
     /// Whether `--tool` was given.
-    pub fn is_given(&self) -> bool {
+    pub(crate) fn is_given(&self) -> bool {
         self.tool.is_some()
     }
 
@@ -52,7 +52,7 @@ impl ToolArg {
     ///
     /// # Errors
     /// Not six finite numbers (the error names `--tool` and the entry).
-    pub fn tool(&self) -> Result<Option<Isometry3<f64>>> {
+    pub(crate) fn tool(&self) -> Result<Option<Isometry3<f64>>> {
         self.tool
             .as_deref()
             .map(|t| parse_pose("--tool", t, LengthUnit::Mm, AngleUnit::Deg))
@@ -64,7 +64,7 @@ impl ToolArg {
 /// subcommand that reads a path (`check`, `regenerate`, `calibrate`, `transform`; each says
 /// its default in its help).
 #[derive(Debug, Clone, Copy, Default, clap::Args)]
-pub struct PathFrameArg {
+pub(crate) struct PathFrameArg {
     /// Frame of the path: base (robot base frame; the default, or the cell's `path_frame`) or
     /// object (the work object's frame, placed by the cell's `base_from_object`; needs --cell).
     #[arg(long, value_parser = path_frame_parser())]
@@ -82,18 +82,18 @@ fn path_frame_parser() -> impl clap::builder::TypedValueParser<Value = PathFrame
 
 /// A built-in name (`indy7`, `ur5e`, `puma560`, `panda`) or a `.toml` / `.urdf` file, on the
 /// chain `chain` selects.
-pub fn load_robot(spec: &str, chain: &ChainArgs) -> Result<Robot> {
+pub(crate) fn load_robot(spec: &str, chain: &ChainArgs) -> Result<Robot> {
     resolve_robot_with(spec, &chain.selection()).with_context(|| format!("loading robot '{spec}'"))
 }
 
 /// `chain: base_link -> ... -> tool0` for summaries (empty when the model names no links).
-pub fn chain_line(robot: &Robot) -> Option<String> {
+pub(crate) fn chain_line(robot: &Robot) -> Option<String> {
     let links = robot.chain_links();
     (!links.is_empty()).then(|| format!("chain: {}", links.join(" -> ")))
 }
 
 /// Parses `a,b,c` into numbers, naming the argument and the position of a bad entry.
-pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>> {
+pub(crate) fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>> {
     text.split(',')
         .enumerate()
         .map(|(i, s)| {
@@ -111,7 +111,7 @@ pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>> {
 
 /// Joint values in the given unit converted to SI (rad for revolute, m for prismatic joints;
 /// prismatic values follow `length_unit`); `arg` (the flag or file) names them in an error.
-pub fn joints_to_si(
+pub(crate) fn joints_to_si(
     arg: &str,
     robot: &Robot,
     values: &[f64],
@@ -138,7 +138,7 @@ pub fn joints_to_si(
 }
 
 /// `x,y,z,u,v,w` in the given units (thesis RPY) to an isometry.
-pub fn parse_pose(
+pub(crate) fn parse_pose(
     arg: &str,
     text: &str,
     length: LengthUnit,
@@ -160,18 +160,18 @@ pub fn parse_pose(
 }
 
 /// Parses a length unit flag.
-pub fn length_unit(text: &str) -> Result<LengthUnit> {
+pub(crate) fn length_unit(text: &str) -> Result<LengthUnit> {
     Ok(text.parse()?)
 }
 
 /// Parses an angle unit flag.
-pub fn angle_unit(text: &str) -> Result<AngleUnit> {
+pub(crate) fn angle_unit(text: &str) -> Result<AngleUnit> {
     Ok(text.parse()?)
 }
 
 /// The robot and joint vector that `fk` and `manip` take.
 #[derive(Debug, clap::Args)]
-pub struct RobotAtJoints {
+pub(crate) struct RobotAtJoints {
     /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
     #[arg(long)]
     pub robot: String,
@@ -188,7 +188,7 @@ pub struct RobotAtJoints {
 
 impl RobotAtJoints {
     /// The robot and the joint vector in SI.
-    pub fn load(&self) -> Result<(Robot, Vec<f64>)> {
+    pub(crate) fn load(&self) -> Result<(Robot, Vec<f64>)> {
         let robot = load_robot(&self.robot, &self.chain)?;
         let angle = angle_unit(&self.angle_unit)?;
         let length = if angle == AngleUnit::Rad {
@@ -209,13 +209,13 @@ impl RobotAtJoints {
 
 /// How many times the robot's reach (`Robot::reach_bound_m`) a waypoint may lie from the base
 /// before the tool warns that the path's units are probably wrong.
-pub const FAR_WAYPOINT_FACTOR: f64 = 2.0;
+pub(crate) const FAR_WAYPOINT_FACTOR: f64 = 2.0;
 
 /// The warning for waypoints (their positions in the frame FK works in) that lie more than
 /// [`FAR_WAYPOINT_FACTOR`] times the robot's reach from its base, e.g. a path in millimetres
 /// read as metres; `None` when every waypoint is within that distance. Waypoints are counted
 /// from 1 in the order of `source`.
-pub fn beyond_reach_warning(
+pub(crate) fn beyond_reach_warning(
     robot: &Robot,
     positions: impl IntoIterator<Item = Point3<f64>>,
     source: &str,
@@ -250,7 +250,7 @@ pub fn beyond_reach_warning(
 }
 
 /// Prints [`beyond_reach_warning`] to stderr (`warning: ...`), if there is one.
-pub fn warn_beyond_reach(
+pub(crate) fn warn_beyond_reach(
     robot: &Robot,
     positions: impl IntoIterator<Item = Point3<f64>>,
     source: &str,
@@ -263,7 +263,7 @@ pub fn warn_beyond_reach(
 /// Checks `--out` before any work (`robocal_io::check_output`): a file output that is not a
 /// directory, a directory output that can be replaced, and neither overwriting one of
 /// `inputs`. Inputs that name no file (a built-in robot name) are skipped.
-pub fn check_out<P: AsRef<std::path::Path>>(
+pub(crate) fn check_out<P: AsRef<std::path::Path>>(
     out: &std::path::Path,
     kind: robocal_io::OutputKind,
     inputs: &[P],
@@ -273,7 +273,7 @@ pub fn check_out<P: AsRef<std::path::Path>>(
 }
 
 /// The files a `NAME=FILE` list (`--frame`) names.
-pub fn named_files(specs: &[String]) -> Vec<std::path::PathBuf> {
+pub(crate) fn named_files(specs: &[String]) -> Vec<std::path::PathBuf> {
     specs
         .iter()
         .filter_map(|s| s.split_once('=').map(|(_, f)| f.trim().into()))

@@ -13,7 +13,7 @@ use robocal_report::{
 };
 
 /// What the report says besides the path: the registration of a `calibrate` run.
-pub struct HumanReport<'a> {
+pub(crate) struct HumanReport<'a> {
     /// Title of the report and the figures.
     pub title: String,
     /// The command (`regenerate`, `calibrate`).
@@ -40,7 +40,7 @@ pub struct HumanReport<'a> {
 ///
 /// # Errors
 /// A figure that cannot be drawn or encoded.
-pub fn add_human_outputs(set: &mut OutputSet, h: &HumanReport<'_>) -> Result<()> {
+pub(crate) fn add_human_outputs(set: &mut OutputSet, h: &HumanReport<'_>) -> Result<()> {
     let verdict = h.regen.verdict();
     let labels = h.waypoint_labels.as_deref();
     // A figure's axis has little room: its marks name the file without its folders.
@@ -91,7 +91,7 @@ pub fn add_human_outputs(set: &mut OutputSet, h: &HumanReport<'_>) -> Result<()>
 /// The registration summary of a calibration: how the work object moved (the base-frame
 /// correction, nearest rigid motion), the corrected work-object frame and every pair's
 /// residual with its leave-one-out residual.
-pub fn registration_summary(
+pub(crate) fn registration_summary(
     cal: &robocal::Calibration,
     acceptable_rms_m: f64,
     frame_name: &str,
@@ -128,7 +128,7 @@ pub fn registration_summary(
 }
 
 /// The error bars of a calibration's waypoints, for the figures and the report tables.
-pub fn waypoint_bounds(cal: &robocal::Calibration) -> Vec<WaypointBound> {
+pub(crate) fn waypoint_bounds(cal: &robocal::Calibration) -> Vec<WaypointBound> {
     cal.assessment
         .uncertainty
         .as_ref()
@@ -147,7 +147,7 @@ pub fn waypoint_bounds(cal: &robocal::Calibration) -> Vec<WaypointBound> {
 
 /// The tool-axis lines of `report`'s summary as notes of the human report (none when the
 /// tool axis is not free).
-pub fn tool_axis_notes(report: &robocal_io::Report) -> Vec<String> {
+pub(crate) fn tool_axis_notes(report: &robocal_io::Report) -> Vec<String> {
     report
         .tool_axis_summary()
         .lines()
@@ -166,7 +166,7 @@ fn without_folders(label: &str) -> &str {
 }
 
 /// The tool calibration of a cell's `[tcp]` section in human terms.
-pub fn tool_summary(tool: &robocal::tcp::CellTool) -> ToolSummary {
+pub(crate) fn tool_summary(tool: &robocal::tcp::CellTool) -> ToolSummary {
     let c = &tool.calibration;
     let fit = &c.fit;
     ToolSummary {

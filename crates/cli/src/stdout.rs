@@ -9,11 +9,11 @@ use std::io::{self, Write as _};
 
 /// A write to standard output that failed.
 #[derive(Debug)]
-pub struct StdoutError(pub io::Error);
+pub(crate) struct StdoutError(pub io::Error);
 
 impl StdoutError {
     /// Whether the reader closed the pipe (`EPIPE`): the run ends quietly, exit 0.
-    pub fn is_closed_pipe(&self) -> bool {
+    pub(crate) fn is_closed_pipe(&self) -> bool {
         self.0.kind() == io::ErrorKind::BrokenPipe
     }
 }
@@ -30,7 +30,7 @@ impl std::error::Error for StdoutError {}
 ///
 /// # Errors
 /// The write failed.
-pub fn write(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
+pub(crate) fn write(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
     io::stdout().lock().write_fmt(args).map_err(StdoutError)
 }
 
@@ -38,7 +38,7 @@ pub fn write(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
 ///
 /// # Errors
 /// The write failed.
-pub fn write_line(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
+pub(crate) fn write_line(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
     let mut lock = io::stdout().lock();
     lock.write_fmt(args)
         .and_then(|()| lock.write_all(b"\n"))
@@ -50,7 +50,9 @@ pub fn write_line(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
 ///
 /// # Errors
 /// A write or the flush failed.
-pub fn write_with(f: impl FnOnce(&mut dyn io::Write) -> io::Result<()>) -> Result<(), StdoutError> {
+pub(crate) fn write_with(
+    f: impl FnOnce(&mut dyn io::Write) -> io::Result<()>,
+) -> Result<(), StdoutError> {
     let mut out = io::BufWriter::new(io::stdout().lock());
     f(&mut out).and_then(|()| out.flush()).map_err(StdoutError)
 }
@@ -59,7 +61,7 @@ pub fn write_with(f: impl FnOnce(&mut dyn io::Write) -> io::Result<()>) -> Resul
 ///
 /// # Errors
 /// The flush failed.
-pub fn flush() -> Result<(), StdoutError> {
+pub(crate) fn flush() -> Result<(), StdoutError> {
     io::stdout().flush().map_err(StdoutError)
 }
 

@@ -32,14 +32,14 @@ pub(crate) struct Restarts {
 }
 
 impl Restarts {
-    pub fn new(robot: &Robot) -> Self {
+    pub(crate) fn new(robot: &Robot) -> Self {
         let (lo, hi) = robot.joints().iter().map(|j| j.sampling_range()).unzip();
         Restarts { lo, hi }
     }
 
     /// Fills `q` with one uniform draw.
     #[inline]
-    pub fn draw(&self, rng: &mut ChaCha8Rng, q: &mut [f64]) {
+    pub(crate) fn draw(&self, rng: &mut ChaCha8Rng, q: &mut [f64]) {
         for (k, v) in q.iter_mut().enumerate() {
             *v = rng.random_range(self.lo[k]..=self.hi[k]);
         }

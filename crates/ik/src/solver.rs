@@ -150,7 +150,7 @@ pub(crate) struct LoopMode {
 
 impl LoopMode {
     /// One attempt from a cold seed: best iterate, stop at a step below 1e-15.
-    pub fn attempt(abandon: Option<Abandon>) -> Self {
+    pub(crate) fn attempt(abandon: Option<Abandon>) -> Self {
         LoopMode {
             warm: false,
             keep_best: true,
@@ -161,7 +161,7 @@ impl LoopMode {
 
     /// A tracking step from the warm state: the last iterate; stops only when the joints do
     /// not change at all (the next step would repeat this one exactly).
-    pub fn track() -> Self {
+    pub(crate) fn track() -> Self {
         LoopMode {
             warm: true,
             keep_best: false,
@@ -212,7 +212,7 @@ pub(crate) struct Abandon {
 
 impl Abandon {
     /// Longest window (the score history lives on the stack).
-    pub const MAX_WINDOW: usize = 8;
+    pub(crate) const MAX_WINDOW: usize = 8;
 }
 
 /// What one run of [`IterativeSolver::iterate`] tracks besides the joints, on the stack.

@@ -103,7 +103,7 @@ the check); 1 infeasible (also an unreachable first waypoint); 2 bad input.";
 #[command(mut_arg("tip_link", |a| a.help(
     "Last link of the robot's chain in a URDF (overrides the cell's `tip_link`)"
 )))]
-pub struct Args {
+pub(crate) struct Args {
     /// Cell file (TOML), see above.
     #[arg(long)]
     cell: PathBuf,
@@ -169,7 +169,7 @@ struct Run<'a> {
 /// Runs `robocal calibrate`: resolves the cell ([`robocal::load_cell`]), calls
 /// [`robocal::calibrate_program`] or [`robocal::calibrate_with_progress`], writes the outputs
 /// and prints the summary.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let overrides = CellOverrides {
         base_link: args.chain.base_link.clone(),
         tip_link: args.chain.tip_link.clone(),

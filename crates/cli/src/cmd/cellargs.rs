@@ -15,7 +15,7 @@ use crate::common::{ChainArgs, PathFrameArg, ToolArg};
 
 /// `--cell` and `--path-frame`.
 #[derive(Debug, Clone, Default, clap::Args)]
-pub struct CellArgs {
+pub(crate) struct CellArgs {
     /// Cell file (TOML, as `calibrate` reads it): the robot, tool, base_link/tip_link, start
     /// joints, path and path frame come from it unless given by their own flags. The path is
     /// checked as programmed (the CAD cell): no registration, no correction.
@@ -26,7 +26,7 @@ pub struct CellArgs {
 }
 
 /// What `check` and `regenerate` run on.
-pub struct Setup {
+pub(crate) struct Setup {
     /// The robot with its tool.
     pub robot: Robot,
     /// Whether a tool was given (by --tool or the cell).
@@ -53,7 +53,7 @@ pub struct Setup {
 
 /// The flags of `check` and `regenerate` that a cell's fields stand in for.
 #[derive(Debug, Clone, Copy)]
-pub struct Flags<'a> {
+pub(crate) struct Flags<'a> {
     /// `--robot`.
     pub robot: Option<&'a str>,
     /// `--tool`.
@@ -71,7 +71,12 @@ impl CellArgs {
     /// # Errors
     /// Neither --robot nor --cell, a bad cell file or robot, `--path-frame object` without a
     /// cell, bad --tool or --start-joints.
-    pub fn setup(&self, flags: Flags<'_>, chain: &ChainArgs, opts: &CheckOptions) -> Result<Setup> {
+    pub(crate) fn setup(
+        &self,
+        flags: Flags<'_>,
+        chain: &ChainArgs,
+        opts: &CheckOptions,
+    ) -> Result<Setup> {
         let tool = flags.tool.tool()?;
         let frame_flag = self.frame.path_frame;
         let Some(cell_file) = &self.cell else {
@@ -175,7 +180,7 @@ impl Setup {
     ///
     /// # Errors
     /// No path file, or a bad one.
-    pub fn read_base_path(&self, opts: &CheckOptions) -> Result<Path> {
+    pub(crate) fn read_base_path(&self, opts: &CheckOptions) -> Result<Path> {
         let Some(file) = &self.path_file else {
             bail!("no path: give --path (or `path` in the --cell file)");
         };
@@ -197,7 +202,7 @@ impl Setup {
 }
 
 /// A path checked from its set-up: what `check` and `regenerate` print and write.
-pub struct Checked {
+pub(crate) struct Checked {
     /// The set-up.
     pub setup: Setup,
     /// The check and regeneration (the chosen branch and every branch tried) and the
@@ -212,7 +217,7 @@ impl Checked {
     ///
     /// # Errors
     /// As [`Setup::read_base_path`], bad check options, a failed check.
-    pub fn from_setup(setup: Setup, opts: &CheckOptions) -> Result<Checked> {
+    pub(crate) fn from_setup(setup: Setup, opts: &CheckOptions) -> Result<Checked> {
         let params = opts.params(setup.w0, &setup.robot)?;
         let path = setup.read_base_path(opts)?;
         let (robot, start) = (&setup.robot, setup.start.as_deref());
@@ -238,7 +243,7 @@ impl Checked {
     }
 
     /// The summary lines: the verdict, and "no tool" when the flange follows the path.
-    pub fn summary(&self) -> String {
+    pub(crate) fn summary(&self) -> String {
         let mut text = self.report.summary();
         if !self.setup.has_tool {
             text.push_str("  no tool (the flange follows the path)\n");

@@ -35,12 +35,12 @@ fn rule_parser() -> impl TypedValueParser<Value = StepRuleKind> {
 }
 
 /// `--mode`: every correction [`Mode`] of a program.
-pub fn mode_parser() -> impl TypedValueParser<Value = Mode> {
+pub(crate) fn mode_parser() -> impl TypedValueParser<Value = Mode> {
     PossibleValuesParser::new(Mode::ALL.map(Mode::as_str)).try_map(|name| name.parse::<Mode>())
 }
 
 /// `--scope`: every [`robocal::programs::Scope`].
-pub fn scope_parser() -> impl TypedValueParser<Value = robocal::programs::Scope> {
+pub(crate) fn scope_parser() -> impl TypedValueParser<Value = robocal::programs::Scope> {
     use robocal::programs::Scope;
     PossibleValuesParser::new(Scope::ALL.map(Scope::as_str)).try_map(|name| name.parse::<Scope>())
 }
@@ -53,7 +53,7 @@ fn measure_parser() -> impl TypedValueParser<Value = ErrorMeasure> {
 
 /// Options shared by `check`, `regenerate` and `calibrate`.
 #[derive(Debug, Clone, clap::Args)]
-pub struct CheckOptions {
+pub(crate) struct CheckOptions {
     /// Start joints q1..qn (degrees unless --angle-unit rad): where the robot is when the
     /// program starts. They are kept (see --allow-branch-change). Without them every IK branch
     /// of the first waypoint is tried and the best one is taken (the summary says so).
@@ -147,7 +147,7 @@ impl CheckOptions {
     /// `w0`), both absolute, else relative to `robot` ([`Params::with_w0_relative_to`]); a
     /// flag out of its domain is an error naming the flag in its own unit (`--step-mm must be
     /// > 0, got -5`).
-    pub fn params(&self, cell_w0: Option<f64>, robot: &Robot) -> Result<Params> {
+    pub(crate) fn params(&self, cell_w0: Option<f64>, robot: &Robot) -> Result<Params> {
         let given = self.w0.or(cell_w0);
         let w0 = given.unwrap_or(Params::default().w0);
         for (flag, value) in [
@@ -200,7 +200,7 @@ impl CheckOptions {
 
     /// The tool-axis treatment: free when `--tool-axis-free` or `cell_free` (the cell's
     /// `tool_axis_free`); a flag out of its domain is an error naming the flag.
-    pub fn tool_axis(&self, cell_free: bool) -> Result<robocal::ToolAxis> {
+    pub(crate) fn tool_axis(&self, cell_free: bool) -> Result<robocal::ToolAxis> {
         let rate = self.tool_axis_rate_deg_per_mm;
         if !(rate.is_finite() && rate >= 0.0) {
             bail!("--tool-axis-rate-deg-per-mm must be >= 0 (and finite), got {rate}");
@@ -233,12 +233,12 @@ impl CheckOptions {
     }
 
     /// The step rule.
-    pub fn rule(&self, params: &Params) -> Result<Box<dyn StepRule + Send + Sync>> {
+    pub(crate) fn rule(&self, params: &Params) -> Result<Box<dyn StepRule + Send + Sync>> {
         Ok(self.rule.rule_with_manipulability(params.w0, params.mu0))
     }
 
     /// Units of the path file.
-    pub fn units(&self) -> Result<Units> {
+    pub(crate) fn units(&self) -> Result<Units> {
         Ok(Units {
             length: self.length_unit,
             angle: self.angle_unit,
@@ -246,7 +246,7 @@ impl CheckOptions {
     }
 
     /// Start joints in SI, if given.
-    pub fn start(&self, robot: &Robot) -> Result<Option<Vec<f64>>> {
+    pub(crate) fn start(&self, robot: &Robot) -> Result<Option<Vec<f64>>> {
         let Some(text) = &self.start_joints else {
             return Ok(None);
         };
@@ -267,7 +267,7 @@ impl CheckOptions {
 }
 
 /// Reads and parses a path CSV.
-pub fn read_path(file: &FsPath, units: Units) -> Result<Path> {
+pub(crate) fn read_path(file: &FsPath, units: Units) -> Result<Path> {
     let text = read_text(file)?;
     let opts = CsvOptions {
         units,
@@ -282,7 +282,7 @@ pub fn read_path(file: &FsPath, units: Units) -> Result<Path> {
 /// `--quiet` or stderr is not a terminal. `cell_tool_axis_free` is the cell's
 /// `tool_axis_free` (false without a cell). Warns first (stderr) when waypoints lie far
 /// beyond the robot's reach (`source` names the path in the warning).
-pub fn run_check(
+pub(crate) fn run_check(
     robot: &Robot,
     path: &Path,
     source: &str,
@@ -319,14 +319,14 @@ pub fn run_check(
 
 /// The report of a check, with its branch table, the given start joints and the tool-axis
 /// section.
-pub fn report_of(check: &PathCheck, robot: &Robot, given: Option<&[f64]>) -> Report {
+pub(crate) fn report_of(check: &PathCheck, robot: &Robot, given: Option<&[f64]>) -> Report {
     robocal::report_of_check(check, robot, given)
 }
 
 /// Writes every output of the run into `dir`, all or nothing: the CSV files and
 /// `report.json` (`robocal-io`), the figures, `report.md` and `report.html`
 /// (`robocal-report`, see [`crate::human`]).
-pub fn write_outputs(
+pub(crate) fn write_outputs(
     dir: &FsPath,
     report: &Report,
     units: Units,
@@ -351,7 +351,7 @@ pub fn write_outputs(
 #[command(mut_arg("tool", |a| a.help(
     "Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange follows the path"
 )))]
-pub struct Args {
+pub(crate) struct Args {
     /// Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a
     /// .toml / .urdf model file (default: the --cell file's).
     #[arg(long, required_unless_present = "cell")]
@@ -389,7 +389,7 @@ pub struct Args {
 }
 
 /// Loads the robot with an optional `--tool`.
-pub fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> Result<Robot> {
+pub(crate) fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> Result<Robot> {
     let mut robot = load_robot(spec, chain)?;
     if let Some(tool) = tool.tool()? {
         robot = robot.with_tool(tool)?;
@@ -398,7 +398,7 @@ pub fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> Result<
 }
 
 /// Runs `robocal check`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let flags = super::cellargs::Flags {
         robot: args.robot.as_deref(),
         tool: &args.tool,
@@ -428,19 +428,19 @@ pub fn run(args: Args) -> Result<ExitCode> {
 }
 
 /// The exit codes of `check`, `regenerate` and `calibrate`, as printed in `--help`.
-pub const EXIT_CODES: &str = "Exit codes: 0 feasible as programmed; 3 not feasible as programmed, but regenerated within the allowed deviation, or made feasible by turning a free tool axis (the outputs are usable); 1 infeasible (also an unreachable first waypoint, with or without --start-joints); 2 bad input or an I/O error.";
+pub(crate) const EXIT_CODES: &str = "Exit codes: 0 feasible as programmed; 3 not feasible as programmed, but regenerated within the allowed deviation, or made feasible by turning a free tool axis (the outputs are usable); 1 infeasible (also an unreachable first waypoint, with or without --start-joints); 2 bad input or an I/O error.";
 
 /// Exit code of a feasible path.
-pub const EXIT_FEASIBLE: u8 = 0;
+pub(crate) const EXIT_FEASIBLE: u8 = 0;
 /// Exit code of an infeasible path.
-pub const EXIT_INFEASIBLE: u8 = 1;
+pub(crate) const EXIT_INFEASIBLE: u8 = 1;
 /// Exit code of a path that is not feasible as programmed but regenerated within the allowed
 /// deviation.
-pub const EXIT_REGENERATED: u8 = 3;
+pub(crate) const EXIT_REGENERATED: u8 = 3;
 
 /// 0 feasible, 3 regenerated within the allowed deviation (also a feasible path that needed
 /// the tool turned about its free axis: not as programmed), 1 infeasible.
-pub fn exit_code(report: &Report) -> ExitCode {
+pub(crate) fn exit_code(report: &Report) -> ExitCode {
     ExitCode::from(if report.feasible && !report.tool_axis.rotated() {
         EXIT_FEASIBLE
     } else if report.within_max_deviation {
@@ -453,7 +453,7 @@ pub fn exit_code(report: &Report) -> ExitCode {
 /// Whether `err` says the path is infeasible rather than the input bad: no configuration
 /// reaches the first waypoint, or the turn about a free tool axis that made it feasible (or
 /// the poses a regeneration reached) cannot be written into the program (exit 1, not 2).
-pub fn is_infeasibility(err: &anyhow::Error) -> bool {
+pub(crate) fn is_infeasibility(err: &anyhow::Error) -> bool {
     err.chain().any(|e| {
         matches!(
             e.downcast_ref::<robocal_pathregen::PathError>(),

@@ -18,7 +18,7 @@ use super::register::read_transform;
 
 /// Arguments of `robocal compose`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// `base_from_real` (the measured work object, e.g. from `register --json`: frames
     /// object -> base).
     #[arg(long)]
@@ -49,7 +49,7 @@ fn object_in_base(object: FrameName) -> [TransformFrames; 2] {
 }
 
 /// Runs `robocal compose`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     if let Some(out) = &args.out {
         crate::common::check_out(
             out,

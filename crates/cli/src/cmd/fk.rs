@@ -12,7 +12,7 @@ use crate::common::{RobotAtJoints, ToolArg};
 #[command(mut_arg("tool", |a| a.help(
     "Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange is reported"
 )))]
-pub struct Args {
+pub(crate) struct Args {
     #[command(flatten)]
     at: RobotAtJoints,
     #[command(flatten)]
@@ -23,7 +23,7 @@ pub struct Args {
 }
 
 /// Runs `robocal fk`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let (mut robot, q) = args.at.load()?;
     if let Some(tool) = args.tool.tool()? {
         robot = robot.with_tool(tool)?;

@@ -33,7 +33,7 @@ fn solver_parser() -> impl TypedValueParser<Value = SolverKind> {
 /// The exit code is 1 when a target was not solved within tolerance (a results file is still
 /// written completely, with `converged = false` rows holding the best attempt).
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
     #[arg(long)]
     robot: String,
@@ -161,7 +161,7 @@ fn read_numeric_csv(path: &Path, width: usize, what: &str) -> Result<Vec<(u64, V
 }
 
 /// Runs `robocal ik`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     if let Some(out) = &args.out {
         let robot_file = std::path::PathBuf::from(&args.robot);
         let inputs = args.targets.iter().chain(&args.seeds).chain([&robot_file]);

@@ -7,7 +7,7 @@ use anyhow::Result;
 
 /// Arguments of `robocal manip`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     #[command(flatten)]
     at: RobotAtJoints,
     /// Print JSON.
@@ -16,7 +16,7 @@ pub struct Args {
 }
 
 /// Runs `robocal manip`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let (robot, q) = args.at.load()?;
     let m = robot.manipulability(&q)?;
     if args.json {

@@ -1,15 +1,15 @@
 //! One module per subcommand.
 
-pub mod calibrate;
-pub mod cellargs;
-pub mod check;
-pub mod compose;
-pub mod fk;
-pub mod ik;
-pub mod manip;
-pub mod program;
-pub mod regenerate;
-pub mod register;
-pub mod tcp;
-pub mod transform;
-pub mod tune;
+pub(crate) mod calibrate;
+pub(crate) mod cellargs;
+pub(crate) mod check;
+pub(crate) mod compose;
+pub(crate) mod fk;
+pub(crate) mod ik;
+pub(crate) mod manip;
+pub(crate) mod program;
+pub(crate) mod regenerate;
+pub(crate) mod register;
+pub(crate) mod tcp;
+pub(crate) mod transform;
+pub(crate) mod tune;

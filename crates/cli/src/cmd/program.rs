@@ -31,11 +31,11 @@ use robocal_programs::{
 use crate::common::{ChainArgs, ToolArg, check_out, load_robot};
 
 /// Arc sampling step of circular motions in exported paths, m.
-pub const ARC_STEP_M: f64 = 0.001;
+pub(crate) const ARC_STEP_M: f64 = 0.001;
 
 /// Arguments of `robocal program`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     #[command(subcommand)]
     command: ProgramCommand,
 }
@@ -67,7 +67,7 @@ fn dialect_parser(with_csv: bool) -> clap::builder::PossibleValuesParser {
 
 /// The program file and its dialect.
 #[derive(Debug, Clone, clap::Args)]
-pub struct ProgramArg {
+pub(crate) struct ProgramArg {
     /// Program file: .script/.urscript (URScript), .src (KUKA KRL, with its .dat beside it),
     /// .mod/.modx/.prg (ABB RAPID), .ls (Fanuc), .jbi (Yaskawa INFORM).
     #[arg(long)]
@@ -80,7 +80,7 @@ pub struct ProgramArg {
 
 impl ProgramArg {
     /// Loads and parses the program.
-    pub fn load(&self) -> Result<Program> {
+    pub(crate) fn load(&self) -> Result<Program> {
         Ok(load_program(&self.program, self.dialect.as_deref())?)
     }
 }
@@ -92,7 +92,7 @@ impl ProgramArg {
 )))]
 #[command(mut_arg("base_link", |a| a.help("URDF link the chain starts at")))]
 #[command(mut_arg("tip_link", |a| a.help("URDF link the chain ends at")))]
-pub struct RobotArg {
+pub(crate) struct RobotArg {
     /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file; needed
     /// for joint targets.
     #[arg(long)]
@@ -109,7 +109,7 @@ pub struct RobotArg {
 /// once for the program commands, `check --program` and `calibrate` (each with its own help)
 /// and read in one place ([`FrameArgs::frame_map`]).
 #[derive(Debug, Clone, Default, clap::Args)]
-pub struct FrameArgs {
+pub(crate) struct FrameArgs {
     /// A frame the program uses but does not define: NAME=FILE.json (base_from_frame, the
     /// `{"matrix": [[4x4]]}` metre JSON; NAME as `program show` prints it). Repeatable.
     #[arg(long = "frame")]
@@ -118,7 +118,7 @@ pub struct FrameArgs {
 
 impl RobotArg {
     /// The robot (with the tool: `--tool`, else the program's single declared tool), if given.
-    pub fn robot(&self, program: &Program) -> Result<Option<Robot>> {
+    pub(crate) fn robot(&self, program: &Program) -> Result<Option<Robot>> {
         let Some(spec) = &self.robot else {
             return Ok(None);
         };
@@ -134,7 +134,7 @@ impl RobotArg {
     }
 
     /// The `--frame` map.
-    pub fn frame_map(&self) -> Result<HashMap<String, Isometry3<f64>>> {
+    pub(crate) fn frame_map(&self) -> Result<HashMap<String, Isometry3<f64>>> {
         self.frames.frame_map()
     }
 }
@@ -145,7 +145,7 @@ impl FrameArgs {
     /// # Errors
     /// An entry that is not NAME=FILE.json, a file that cannot be read or is not a rigid
     /// `base_from_object` transform.
-    pub fn frame_map(&self) -> Result<HashMap<String, Isometry3<f64>>> {
+    pub(crate) fn frame_map(&self) -> Result<HashMap<String, Isometry3<f64>>> {
         let mut map = HashMap::new();
         for spec in &self.frames {
             let (name, file) = spec
@@ -165,7 +165,7 @@ impl FrameArgs {
 /// Warnings for `--frame` names that change nothing: a name no motion of the program uses (a
 /// typo, or the frame of another program), or a frame the program declares itself (its
 /// declaration is used and the file ignored). Each says the likely cause and the fix.
-pub fn unused_frame_warnings(
+pub(crate) fn unused_frame_warnings(
     program: &Program,
     frames: &HashMap<String, Isometry3<f64>>,
 ) -> Vec<String> {
@@ -196,7 +196,7 @@ pub fn unused_frame_warnings(
 }
 
 /// Prints [`unused_frame_warnings`] to stderr.
-pub fn warn_unused_frames(program: &Program, frames: &HashMap<String, Isometry3<f64>>) {
+pub(crate) fn warn_unused_frames(program: &Program, frames: &HashMap<String, Isometry3<f64>>) {
     for w in unused_frame_warnings(program, frames) {
         eprintln!("warning: {w}");
     }
@@ -204,7 +204,7 @@ pub fn warn_unused_frames(program: &Program, frames: &HashMap<String, Isometry3<
 
 /// The tool the program's motions use: `None` when no motion names a declared tool; an error
 /// when they use different declared tools (give `--tool`).
-pub fn program_tool(program: &Program) -> Result<Option<Isometry3<f64>>> {
+pub(crate) fn program_tool(program: &Program) -> Result<Option<Isometry3<f64>>> {
     // A Fanuc tool `UT n` lives in the controller's tool table: its value is not in the LS
     // file, and the flange would be checked instead. `UT 0` is the faceplate itself.
     if let Some((m, t)) = program.motions.iter().find_map(|m| {
@@ -246,7 +246,7 @@ pub fn program_tool(program: &Program) -> Result<Option<Isometry3<f64>>> {
 /// Reads a rigid transform file (`{"frames": .., "matrix": [[4x4]]}`, translation in metres)
 /// that must map one of `fits` (an undeclared `{"matrix": ..}` is accepted); `purpose` names
 /// the flag in messages. The rotation part must be orthonormal to 1e-6.
-pub fn read_rigid_json(
+pub(crate) fn read_rigid_json(
     path: &Path,
     fits: &[TransformFrames],
     purpose: &str,
@@ -259,7 +259,7 @@ pub fn read_rigid_json(
 }
 
 /// `--transform`: the base-frame correction C.
-pub fn read_correction(path: &Path) -> Result<Isometry3<f64>> {
+pub(crate) fn read_correction(path: &Path) -> Result<Isometry3<f64>> {
     read_rigid_json(
         path,
         &[TransformFrames::BASE_CORRECTION],
@@ -269,7 +269,7 @@ pub fn read_correction(path: &Path) -> Result<Isometry3<f64>> {
 
 /// A rigid transform from the rows of a 4x4 matrix (translation in metres): the last row must
 /// be `0, 0, 0, 1` and the rotation part orthonormal to 1e-6.
-pub fn rigid_from_rows(m: &[[f64; 4]; 4]) -> Result<Isometry3<f64>> {
+pub(crate) fn rigid_from_rows(m: &[[f64; 4]; 4]) -> Result<Isometry3<f64>> {
     let bottom = [0.0, 0.0, 0.0, 1.0];
     if m[3].iter().zip(bottom).any(|(a, b)| (a - b).abs() > 1e-9) {
         bail!("matrix row 4 must be 0, 0, 0, 1");
@@ -292,13 +292,13 @@ pub fn rigid_from_rows(m: &[[f64; 4]; 4]) -> Result<Isometry3<f64>> {
 }
 
 /// `--notation abb|kuka|ur|fanuc`: the pose in that controller's notation.
-pub fn notation(name: &str, pose: &Isometry3<f64>) -> Result<String> {
+pub(crate) fn notation(name: &str, pose: &Isometry3<f64>) -> Result<String> {
     let d = dialect_by_name(name).map_err(|e| anyhow!("--notation: {e}"))?;
     Ok(d.notation(pose))
 }
 
 /// Runs `robocal program`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     match args.command {
         ProgramCommand::Show(a) => show(a),
         ProgramCommand::Transform(a) => transform(a),
@@ -468,17 +468,17 @@ fn program_inputs(
 }
 
 /// Exit code of `program transform` when a motion in scope is not corrected exactly.
-pub const EXIT_PARTLY_CORRECTED: u8 = 4;
+pub(crate) const EXIT_PARTLY_CORRECTED: u8 = 4;
 
 /// `motions` (one verdict per motion), `verdict_counts`, `fully_corrected` and `work_object`
 /// of a correction: [`robocal::program::verdicts_json`].
-pub fn verdicts_json(corrected: &Corrected) -> serde_json::Value {
+pub(crate) fn verdicts_json(corrected: &Corrected) -> serde_json::Value {
     robocal::program::verdicts_json(corrected)
 }
 
 /// The terminal lines on the verdicts: the motions not corrected first (file:line, target,
 /// reason), then the count of each verdict.
-pub fn verdict_summary(corrected: &Corrected) -> String {
+pub(crate) fn verdict_summary(corrected: &Corrected) -> String {
     let mut out = String::new();
     let missed: Vec<_> = corrected.not_corrected().collect();
     if !missed.is_empty() {
@@ -762,7 +762,7 @@ fn convert(args: ConvertArgs) -> Result<ExitCode> {
 }
 
 /// The program's motions in the robot base frame; joint targets need `--robot`.
-pub fn program_base_path(
+pub(crate) fn program_base_path(
     program: &Program,
     robot_arg: &RobotArg,
 ) -> Result<(Vec<PathMotion>, Vec<robocal_programs::Note>)> {
@@ -780,7 +780,7 @@ pub fn program_base_path(
 }
 
 /// The rigid transform of a calibration's correction (an affine fit's is refused).
-pub fn rigid_of(
+pub(crate) fn rigid_of(
     c: &robocal_registration::AffineTransform<
         robocal_registration::Base,
         robocal_registration::Base,

@@ -19,7 +19,7 @@ use super::check::{CheckOptions, exit_code, write_outputs};
 /// the allowed deviation (the outputs are usable); 1 infeasible (also an unreachable first
 /// waypoint); 2 bad input.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a
     /// .toml / .urdf model file (default: the --cell file's).
     #[arg(long, required_unless_present = "cell")]
@@ -42,7 +42,7 @@ pub struct Args {
 }
 
 /// Runs `robocal regenerate`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let flags = super::cellargs::Flags {
         robot: args.robot.as_deref(),
         tool: &args.tool,

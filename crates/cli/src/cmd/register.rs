@@ -18,7 +18,7 @@ use crate::common::length_unit;
 
 /// Arguments of `robocal register`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// CSV of point pairs with columns base_x,base_y,base_z,object_x,object_y,object_z
     /// (a `_mm` or `_m` suffix on a column name overrides --length-unit for that column).
     #[arg(long)]
@@ -58,7 +58,7 @@ struct Registered {
 }
 
 /// Runs `robocal register`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let method: Method = args
         .method
         .parse()

@@ -17,7 +17,7 @@ use robocal_registration::{TcpMethod, TcpOptions, TcpRole};
 use crate::common::{ChainArgs, angle_unit, beyond_reach_warning, load_robot, parse_list};
 
 /// What `--help` says about the poses file and the result.
-pub const AFTER_HELP: &str = "\
+pub(crate) const AFTER_HELP: &str = "\
 Poses file (CSV, one row per robot pose; blank lines and # comments skipped):
   q1,...,qn        joint readings as the controller shows them (degrees unless --angle-unit
                    rad), mapped through the robot model's controller convention (e.g. FANUC's
@@ -36,7 +36,7 @@ determine the TCP (the reason says which pose to add).";
 
 /// Arguments of `robocal tcp`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Robot: built-in name or a .toml / .urdf model file; needed for joint readings, and with
     /// flange poses used to check that they lie within its reach.
     #[arg(long)]
@@ -92,7 +92,7 @@ fn cell_tool_line(tool: &[f64; 6]) -> String {
 }
 
 /// Runs `robocal tcp`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let angle = angle_unit(&args.angle_unit)?;
     let robot = match &args.robot {
         Some(spec) => Some(load_robot(spec, &args.chain)?),

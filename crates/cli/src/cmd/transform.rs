@@ -24,7 +24,7 @@ use crate::common::{PathFrameArg, angle_unit, length_unit};
 #[command(mut_arg("path_frame", |a| a.default_value("base").help(
     "Frame of the path: base (the robot base frame, the default) or object (the work object's frame)"
 )))]
-pub struct Args {
+pub(crate) struct Args {
     /// Path CSV with columns x,y,z,u,v,w (RPY, R = Rz(w) Ry(v) Rx(u)) in --path-frame;
     /// every other column (move, tag, speed, row, ...) is carried over unchanged.
     #[arg(long)]
@@ -49,7 +49,7 @@ pub struct Args {
 }
 
 /// Runs `robocal transform`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let length = length_unit(&args.length_unit)?;
     let angle = angle_unit(&args.angle_unit)?;
     crate::common::check_out(

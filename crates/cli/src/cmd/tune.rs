@@ -15,7 +15,7 @@ use super::check::{CheckOptions, read_path, robot_with_tool};
 /// --max-joint-step-deg. The probe is --path (with --start-joints) or, without it, a linear
 /// move through the least manipulable sampled configuration along its lost direction.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Robot: built-in name or a .toml / .urdf model file.
     #[arg(long)]
     robot: String,
@@ -40,7 +40,7 @@ pub struct Args {
 }
 
 /// Runs `robocal tune`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let robot = robot_with_tool(&args.robot, &args.tool, &args.chain)?;
     let params = args.check.params(None, &robot)?;
     let probe = match &args.path {

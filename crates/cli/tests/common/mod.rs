@@ -6,7 +6,7 @@ use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Runs the binary; returns (exit code, stdout, stderr).
-pub fn robocal(args: &[&str]) -> (i32, String, String) {
+pub(crate) fn robocal(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_robocal"))
         .args(args)
         .output()
@@ -19,17 +19,17 @@ pub fn robocal(args: &[&str]) -> (i32, String, String) {
 }
 
 /// A file under `fixtures/`.
-pub fn fixture(rel: &str) -> String {
+pub(crate) fn fixture(rel: &str) -> String {
     format!("{}/../../fixtures/{rel}", env!("CARGO_MANIFEST_DIR"))
 }
 
 /// A path as `&str` for the command line.
-pub fn s(p: &Path) -> &str {
+pub(crate) fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
 /// The sorted names of everything in `dir` (hidden temp files included).
-pub fn entries(dir: &Path) -> Vec<String> {
+pub(crate) fn entries(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -39,10 +39,10 @@ pub fn entries(dir: &Path) -> Vec<String> {
 }
 
 /// A fresh, uniquely named directory under the system temp dir, removed on drop.
-pub struct TempDir(pub PathBuf);
+pub(crate) struct TempDir(pub PathBuf);
 
 impl TempDir {
-    pub fn new(tag: &str) -> Self {
+    pub(crate) fn new(tag: &str) -> Self {
         static COUNTER: AtomicUsize = AtomicUsize::new(0);
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let dir =
@@ -53,19 +53,19 @@ impl TempDir {
     }
 
     /// Writes `contents` to `name` in the directory.
-    pub fn file(&self, name: &str, contents: &str) -> PathBuf {
+    pub(crate) fn file(&self, name: &str, contents: &str) -> PathBuf {
         let p = self.0.join(name);
         std::fs::write(&p, contents).unwrap();
         p
     }
 
     /// The path of `name` in the directory (not created).
-    pub fn path(&self, name: &str) -> PathBuf {
+    pub(crate) fn path(&self, name: &str) -> PathBuf {
         self.0.join(name)
     }
 
     /// The sorted names of everything in the directory.
-    pub fn entries(&self) -> Vec<String> {
+    pub(crate) fn entries(&self) -> Vec<String> {
         entries(&self.0)
     }
 }
