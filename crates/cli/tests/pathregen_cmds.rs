@@ -1217,3 +1217,59 @@ fn path_frame_object_needs_the_cell_and_uses_its_work_object() {
         poses.lines().count() - 2
     );
 }
+
+/// `--frame` names a frame of a robot program: given to a run that checks or calibrates a
+/// path, it is refused (exit 2, naming the flag) instead of being read and changing nothing.
+#[test]
+fn frame_is_refused_for_a_path_in_check_and_calibrate() {
+    let dir = TempDir::new("frame-without-program");
+    let (cell, pairs, path) = calibrate_inputs(&dir);
+    let frame = dir.file(
+        "wobj.json",
+        "{\"matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}",
+    );
+    let spec = format!("wobj1={}", frame.display());
+    let needles = ["--frame wobj1=", "this run checks a path"];
+    fails(
+        &[
+            "check",
+            "--robot",
+            "indy7",
+            "--path",
+            s(&path),
+            "--frame",
+            &spec,
+        ],
+        &needles,
+    );
+    fails(
+        &[
+            "check",
+            "--cell",
+            s(&cell),
+            "--path",
+            s(&path),
+            "--frame",
+            &spec,
+        ],
+        &needles,
+    );
+    let out = dir.path("out");
+    fails(
+        &[
+            "calibrate",
+            "--cell",
+            s(&cell),
+            "--pairs",
+            s(&pairs),
+            "--path",
+            s(&path),
+            "--frame",
+            &spec,
+            "--out",
+            s(&out),
+        ],
+        &["--frame"],
+    );
+    assert!(!out.exists(), "calibrate wrote {}", out.display());
+}

@@ -181,6 +181,9 @@ pub(crate) fn run(args: Args) -> Result<ExitCode> {
         ..CellOverrides::default()
     };
     let loaded = load_cell(&args.cell, &overrides)?;
+    if matches!(loaded.subject, Some(Subject::Path(_))) {
+        args.frames.refuse_without_program()?;
+    }
     // A bad --out (an input among the outputs, a folder robocal did not write) fails now, not
     // after the whole computation.
     let mut inputs = loaded.inputs.clone();

@@ -345,7 +345,7 @@ pub(crate) fn write_outputs(
 /// path stays within the allowed deviation (usable); 1 infeasible (also an unreachable first
 /// waypoint); 2 bad input. The report is printed in every case but 2.
 #[derive(Debug, clap::Args)]
-#[command(mut_arg("frames", |a| a.requires("program").help(
+#[command(mut_arg("frames", |a| a.help(
     "With --program: a frame the program uses but does not define, NAME=FILE.json (base_from_frame). Repeatable"
 )))]
 #[command(mut_arg("tool", |a| a.help(
@@ -417,6 +417,7 @@ pub(crate) fn run(args: Args) -> Result<ExitCode> {
     if let Some(program) = setup.program_file.clone() {
         return run_program(&args, Some(&setup), &program);
     }
+    args.frames.refuse_without_program()?;
     let checked = super::cellargs::Checked::from_setup(setup, &args.check)?;
     let report = &checked.report;
     if args.json {

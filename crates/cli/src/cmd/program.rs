@@ -160,6 +160,22 @@ impl FrameArgs {
         }
         Ok(map)
     }
+
+    /// Refuses `--frame` for a run that checks a path, not a program: a frame file would
+    /// otherwise be read and silently change nothing.
+    ///
+    /// # Errors
+    /// When `--frame` is given and the run has no program.
+    pub(crate) fn refuse_without_program(&self) -> Result<()> {
+        match self.frames.first() {
+            Some(first) => bail!(
+                "--frame {first}: --frame names a frame of a robot program (--program or the \
+                 cell's `program`), and this run checks a path; a path's frame is given by \
+                 --path-frame or the cell's base_from_object"
+            ),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Warnings for `--frame` names that change nothing: a name no motion of the program uses (a
