@@ -29,9 +29,9 @@ pub use dialect::{
 pub use error::{Location, PoseMismatch, ProgramError, Result};
 pub use export::{Export, export};
 pub use model::{
-    CartesianTarget, Configuration, FrameRef, FrameSource, Increment, IncrementFrame, JointTarget,
-    Motion, MotionForm, MoveKind, NotUnderstood, NumberField, PoseDecl, PoseEncoding, Program,
-    SourceFile, Span, Target, TargetOffset,
+    CallFrame, CartesianTarget, Configuration, FrameRef, FrameSource, Increment, IncrementFrame,
+    JointTarget, Motion, MotionForm, MoveKind, NotUnderstood, NumberField, ParameterFrames,
+    PoseDecl, PoseEncoding, Program, SourceFile, Span, Target, TargetOffset,
 };
 pub use path::{
     Arc, NOT_REACHED, PathMotion, base_path, in_execution_order, joint_target_problem, to_csv,

@@ -454,6 +454,33 @@ pub struct FrameRef {
     pub decl: Option<usize>,
 }
 
+/// The work object one call of a routine passes to a motion whose frame is a parameter of
+/// that routine (RAPID `PROC work(PERS wobjdata wo)` called as `work wobjA;`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CallFrame {
+    /// The work object the call passes (`None`: the robot base frame, `wobj0`).
+    pub frame: Option<FrameRef>,
+    /// File index of the call.
+    pub file: usize,
+    /// 1-based line of the call.
+    pub line: usize,
+}
+
+/// A motion whose frame is a routine parameter that the calls reaching it set to different
+/// work objects, each of them named: its frame per call. A targets-mode correction cannot be
+/// right in every call (one program line, several frames); a frame-mode one can, since it
+/// moves each frame and leaves the line as it is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParameterFrames {
+    /// Index in [`Program::motions`].
+    pub motion: usize,
+    /// The calls in the order the program's entry routine makes them, each once; the first
+    /// is the call the checked path follows.
+    pub calls: Vec<CallFrame>,
+    /// The reader's issue in the motion's [`Motion::issues`] that says so.
+    pub issue: String,
+}
+
 /// One motion instruction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
@@ -584,6 +611,8 @@ pub struct Program {
     pub tools: Vec<PoseDecl>,
     /// Lines passed through without being understood.
     pub not_understood: Vec<NotUnderstood>,
+    /// The motions whose frame each call sets to another work object, ordered by motion.
+    pub parameter_frames: Vec<ParameterFrames>,
 }
 
 impl Program {
@@ -596,6 +625,25 @@ impl Program {
             frames: Vec::new(),
             tools: Vec::new(),
             not_understood: Vec::new(),
+            parameter_frames: Vec::new(),
+        }
+    }
+
+    /// The frame per call of motion `motion`, when the calls reaching it pass different work
+    /// objects ([`Program::parameter_frames`]).
+    pub fn parameter_frames_of(&self, motion: usize) -> Option<&ParameterFrames> {
+        self.parameter_frames
+            .binary_search_by_key(&motion, |p| p.motion)
+            .ok()
+            .map(|k| &self.parameter_frames[k])
+    }
+
+    /// The frame the checked path takes motion `motion` in: its own, or for a frame each call
+    /// sets, that of the first call (where the path follows the routine).
+    pub fn checked_frame(&self, motion: usize) -> Option<&Option<FrameRef>> {
+        match self.parameter_frames_of(motion) {
+            Some(p) => p.calls.first().map(|c| &c.frame),
+            None => self.motions.get(motion).map(|m| &m.frame),
         }
     }
 
@@ -607,6 +655,7 @@ impl Program {
         self.frames.shrink_to_fit();
         self.tools.shrink_to_fit();
         self.not_understood.shrink_to_fit();
+        self.parameter_frames.shrink_to_fit();
     }
 
     /// The location of a motion's line, for messages.

@@ -260,18 +260,19 @@ fn joint_target_pose(
 }
 
 /// One target of motion `m` (its end point or via point) in the robot base frame: a
-/// Cartesian target through its frame, a joint target by FK when a robot is given.
+/// Cartesian target through `frame` (the motion's frame as the path takes it,
+/// [`Program::checked_frame`]), a joint target by FK when a robot is given.
 fn target_in_base(
     program: &Program,
     frames: &HashMap<String, Isometry3<f64>>,
     robot: Option<&Robot>,
-    m: &Motion,
+    (m, frame): (&Motion, &Option<FrameRef>),
     file: &str,
     t: &Target,
 ) -> Result<Resolved> {
     match t {
         Target::Cartesian(c) => Ok((
-            Some(frame_pose(program, frames, &m.frame, file, m.line)? * c.pose),
+            Some(frame_pose(program, frames, frame, file, m.line)? * c.pose),
             None,
             None,
         )),
@@ -281,6 +282,24 @@ fn target_in_base(
         },
         Target::Unknown(_) => Ok((None, None, None)),
     }
+}
+
+/// What the path says of a motion whose frame each call sets: it is checked in the frame of
+/// the first call, and the other calls are not checked.
+fn first_call_note(program: &Program, per_call: &crate::model::ParameterFrames) -> String {
+    let name = |f: &Option<FrameRef>| f.as_ref().map_or("wobj0", |f| f.name.as_str()).to_string();
+    let place = |c: &crate::model::CallFrame| {
+        let file = program.files.get(c.file).map_or("", |f| f.name.as_str());
+        format!("{} at {file}:{}", name(&c.frame), c.line)
+    };
+    let mut calls = per_call.calls.iter();
+    let first = calls.next().map(place).unwrap_or_default();
+    let others = calls.map(place).collect::<Vec<_>>().join(", ");
+    format!(
+        "the work object is a routine parameter that the calls set differently: the path takes \
+         this motion in the frame of the first call ({first}); the calls with {others} are not \
+         checked"
+    )
 }
 
 /// Every motion with a stated target, in the robot base frame, in file order; motions to
@@ -309,10 +328,18 @@ pub fn base_path(
             });
             continue;
         }
+        let frame = program.checked_frame(motion).unwrap_or(&m.frame);
+        if let Some(per_call) = program.parameter_frames_of(motion) {
+            notes.push(Note {
+                file: file.clone(),
+                line: m.line,
+                message: first_call_note(program, per_call),
+            });
+        }
         let (pose, joints, model_joints) =
-            target_in_base(program, frames, robot, m, &file, &m.target)?;
+            target_in_base(program, frames, robot, (m, frame), &file, &m.target)?;
         let via = match &m.via {
-            Some(v) => target_in_base(program, frames, robot, m, &file, v)?.0,
+            Some(v) => target_in_base(program, frames, robot, (m, frame), &file, v)?.0,
             None => None,
         };
         out.push(PathMotion {

@@ -3,6 +3,7 @@
 //! binary per file did both for every file. A new test file gets a `mod` line here (the tidy
 //! test checks that none is left out).
 
+mod call_frames;
 mod corpus;
 mod correct;
 mod export;

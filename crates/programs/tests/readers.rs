@@ -8,8 +8,8 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use robocal_programs::{
-    Corrected, CorrectionInput, CorrectionOptions, Mode, Program, ProgramError, SourceFile, Target,
-    Verdict, correct_motions, parse_program,
+    Corrected, CorrectionInput, CorrectionOptions, Mode, Program, ProgramError, Scope, SourceFile,
+    Target, Verdict, correct_motions, parse_program,
 };
 
 fn correction() -> Isometry3<f64> {
@@ -48,9 +48,13 @@ fn run(p: &Program, c: &Isometry3<f64>) -> Corrected {
     run_with(p, c, &CorrectionOptions::default())
 }
 
-/// An identity correction writes every file back byte for byte.
+/// An identity correction of every motion writes every file back byte for byte.
 fn assert_identity(p: &Program) {
-    let out = run(p, &Isometry3::identity());
+    let all = CorrectionOptions {
+        scope: Scope::All,
+        ..CorrectionOptions::default()
+    };
+    let out = run_with(p, &Isometry3::identity(), &all);
     for (f, o) in p.files.iter().zip(&out.files) {
         assert_eq!(
             f.bytes, o.bytes,

@@ -4,10 +4,11 @@
 
 use nalgebra::Isometry3;
 
-use super::{Ctx, Verdict, increment_start, is_cartesian, is_current_position};
+use super::scope::in_frame;
+use super::{Ctx, Verdict, frame_label, increment_start, is_cartesian, is_current_position};
 use crate::dialect::dialect_by_name;
 use crate::error::{PoseMismatch, ProgramError, Result};
-use crate::model::{FrameRef, FrameSource, Motion, Program, Target};
+use crate::model::{CallFrame, FrameRef, FrameSource, Motion, ParameterFrames, Program, Target};
 use crate::rewrite::pose_edits;
 
 /// Frame mode: every frame declaration the in-scope Cartesian targets use is moved by the
@@ -18,12 +19,13 @@ use crate::rewrite::pose_edits;
 /// program does not declare (or in the base frame), or none uses a frame.
 pub(super) fn frame_mode(
     ctx: &mut Ctx<'_>,
+    wo: &Option<Option<String>>,
     scope: &[std::result::Result<(), String>],
     verdicts: &mut Vec<(Verdict, String)>,
 ) -> Result<()> {
     let program = ctx.program;
     let input = ctx.input;
-    let (undeclared, decls) = used_frames(program, scope);
+    let (undeclared, decls) = used_frames(program, wo, scope);
     if !undeclared.is_empty() || decls.is_empty() {
         return Err(no_declared_frame(ctx, &undeclared)?);
     }
@@ -37,10 +39,54 @@ pub(super) fn frame_mode(
         ctx.edits.extend(e);
     }
     for (i, m) in program.motions.iter().enumerate() {
-        let v = frame_verdict(ctx, i, m, &scope[i], verdicts);
+        let v = match program.parameter_frames_of(i) {
+            Some(per_call) if scope[i].is_ok() => per_call_verdict(program, m, per_call, wo)
+                .unwrap_or_else(|| frame_verdict(ctx, i, m, &scope[i], verdicts)),
+            _ => frame_verdict(ctx, i, m, &scope[i], verdicts),
+        };
         verdicts.push(v);
     }
     Ok(())
+}
+
+/// The frame-mode verdict of a motion whose frame each call sets ([`ParameterFrames`]):
+/// corrected through its frame in the calls that pass the work object (whose declaration
+/// frame mode moves) and left as is in the others (another frame), the line unchanged;
+/// `None` when the motion has another issue or no Cartesian target ([`frame_verdict`]
+/// decides then).
+fn per_call_verdict(
+    program: &Program,
+    m: &Motion,
+    per_call: &ParameterFrames,
+    wo: &Option<Option<String>>,
+) -> Option<(Verdict, String)> {
+    if !is_cartesian(m) || m.offset.is_some() || m.increment.is_some() {
+        return None;
+    }
+    if m.issues.iter().any(|x| *x != per_call.issue) {
+        return None;
+    }
+    let place = |c: &CallFrame| {
+        let file = program.files.get(c.file).map_or("", |f| f.name.as_str());
+        format!("{} at {file}:{}", frame_label(&c.frame), c.line)
+    };
+    let (moved, other): (Vec<&CallFrame>, Vec<&CallFrame>) = per_call
+        .calls
+        .iter()
+        .partition(|c| wo.as_ref().is_none_or(|w| in_frame(&c.frame, w)));
+    let list = |cs: &[&CallFrame]| cs.iter().map(|c| place(c)).collect::<Vec<_>>().join(", ");
+    let mut reason = format!(
+        "its work object is a routine parameter: corrected through the frame of each call \
+         that passes the work object ({})",
+        list(&moved)
+    );
+    if !other.is_empty() {
+        reason.push_str(&format!(
+            "; left as is in the calls with another frame ({})",
+            list(&other)
+        ));
+    }
+    Some((Verdict::CorrectedThroughFrame, reason))
 }
 
 /// The frames the in-scope Cartesian targets are in (routine parameters passed over): the
@@ -48,34 +94,45 @@ pub(super) fn frame_mode(
 /// declarations, each once, in the order first used.
 fn used_frames(
     program: &Program,
+    wo: &Option<Option<String>>,
     scope: &[std::result::Result<(), String>],
 ) -> (Vec<String>, Vec<usize>) {
     let mut undeclared: Vec<String> = Vec::new();
     let mut decls: Vec<usize> = Vec::new();
     for (i, m) in program.motions.iter().enumerate() {
-        if scope[i].is_err() || !is_cartesian(m) || m.frame_source == FrameSource::Parameter {
+        if scope[i].is_err() || !is_cartesian(m) {
             continue;
         }
-        match &m.frame {
-            Some(FrameRef { decl: Some(d), .. }) => {
-                if !decls.contains(d) {
-                    decls.push(*d);
+        if m.frame_source == FrameSource::Parameter {
+            // The work objects the calls pass, where each call names one: those in scope.
+            for c in program.parameter_frames_of(i).map_or(&[][..], |p| &p.calls) {
+                if wo.as_ref().is_none_or(|w| in_frame(&c.frame, w)) {
+                    use_frame(&c.frame, &mut undeclared, &mut decls);
                 }
             }
-            Some(FrameRef { name, decl: None }) => {
-                if !undeclared.contains(name) {
-                    undeclared.push(name.clone());
-                }
-            }
-            None => {
-                let n = "the robot base frame".to_string();
-                if !undeclared.contains(&n) {
-                    undeclared.push(n);
-                }
-            }
+            continue;
         }
+        use_frame(&m.frame, &mut undeclared, &mut decls);
     }
     (undeclared, decls)
+}
+
+/// Adds `frame` to the frames frame mode moves: its declaration, or its name when the program
+/// does not declare it.
+fn use_frame(frame: &Option<FrameRef>, undeclared: &mut Vec<String>, decls: &mut Vec<usize>) {
+    let name = match frame {
+        Some(FrameRef { decl: Some(d), .. }) => {
+            if !decls.contains(d) {
+                decls.push(*d);
+            }
+            return;
+        }
+        Some(FrameRef { name, decl: None }) => name.clone(),
+        None => "the robot base frame".to_string(),
+    };
+    if !undeclared.contains(&name) {
+        undeclared.push(name);
+    }
 }
 
 /// The refusal of frame mode: which frames the targets use, and the corrected frame in the

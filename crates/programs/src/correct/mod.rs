@@ -542,7 +542,7 @@ fn run(
     let mut verdicts: Vec<(Verdict, String)> = Vec::with_capacity(program.motions.len());
     match mode {
         Mode::Targets => targets::targets_mode(&mut ctx, &scope, reached, poses, &mut verdicts)?,
-        Mode::Frame => frame::frame_mode(&mut ctx, &scope, &mut verdicts)?,
+        Mode::Frame => frame::frame_mode(&mut ctx, &wo, &scope, &mut verdicts)?,
     }
     shared_targets(program, &ctx.edits, &mut verdicts);
     // A named target used by several motions is corrected once and noted once.

@@ -3,7 +3,7 @@
 
 use super::{CorrectionOptions, Scope, frame_label};
 use crate::error::{ProgramError, Result};
-use crate::model::{FrameSource, Motion, MoveKind, Program, Target};
+use crate::model::{FrameRef, FrameSource, Motion, MoveKind, Program, Target};
 
 /// The motion has a Cartesian end point or via point.
 pub(super) fn is_cartesian(m: &Motion) -> bool {
@@ -30,14 +30,24 @@ pub(super) fn work_object(
         return Ok(None);
     }
     let mut used: Vec<Option<String>> = Vec::new();
-    for m in &program.motions {
-        if is_joint_like(m) || m.frame_source == FrameSource::Parameter {
-            continue;
-        }
-        let f = m.frame.as_ref().map(|f| f.name.clone());
+    let mut use_frame = |f: &Option<FrameRef>| {
+        let f = f.as_ref().map(|f| f.name.clone());
         if !used.contains(&f) {
             used.push(f);
         }
+    };
+    for (i, m) in program.motions.iter().enumerate() {
+        if is_joint_like(m) {
+            continue;
+        }
+        if m.frame_source == FrameSource::Parameter {
+            // The frames the calls pass, where each call names one.
+            for c in program.parameter_frames_of(i).map_or(&[][..], |p| &p.calls) {
+                use_frame(&c.frame);
+            }
+            continue;
+        }
+        use_frame(&m.frame);
     }
     let list = || {
         used.iter()
@@ -88,16 +98,18 @@ pub(super) fn in_scope(
     let Some(wo) = wo else {
         return vec![Ok(()); program.motions.len()];
     };
-    let matches = |m: &Motion| match (&m.frame, wo) {
-        (None, None) => true,
-        (Some(f), Some(w)) => f.name.eq_ignore_ascii_case(w),
-        _ => false,
+    let matches = |m: &Motion| in_frame(&m.frame, wo);
+    // A motion whose frame each call sets: whether some call passes the work object.
+    let some_call = |i: usize| {
+        program
+            .parameter_frames_of(i)
+            .map(|p| p.calls.iter().any(|c| in_frame(&c.frame, wo)))
     };
     let inside: Vec<usize> = program
         .motions
         .iter()
         .enumerate()
-        .filter(|(_, m)| is_cartesian(m) && matches(m))
+        .filter(|(i, m)| is_cartesian(m) && (matches(m) || some_call(*i) == Some(true)))
         .map(|(i, _)| i)
         .collect();
     // Where a motion comes in the program's run: its rank in execution order when the reader
@@ -119,8 +131,14 @@ pub(super) fn in_scope(
         .enumerate()
         .map(|(i, m)| {
             if m.frame_source == FrameSource::Parameter {
-                // Whichever frame each call passes: possibly the work object.
-                Ok(())
+                match some_call(i) {
+                    Some(false) => Err(format!(
+                        "other frame in every call ({}; work object {wo_name})",
+                        call_frames(program, i)
+                    )),
+                    // Some call passes the work object, or the calls are not all named.
+                    _ => Ok(()),
+                }
             } else if is_joint_like(m) {
                 match (first, last) {
                     (Some(a), Some(b)) if a < place(i) && place(i) < b => Ok(()),
@@ -139,4 +157,29 @@ pub(super) fn in_scope(
             }
         })
         .collect()
+}
+
+/// Whether `frame` is the work object `wo` (`None`: the robot base frame).
+pub(super) fn in_frame(frame: &Option<FrameRef>, wo: &Option<String>) -> bool {
+    match (frame, wo) {
+        (None, None) => true,
+        (Some(f), Some(w)) => f.name.eq_ignore_ascii_case(w),
+        _ => false,
+    }
+}
+
+/// The frames the calls pass to motion `i`, with each call's place: `wA at m.mod:9, wB at
+/// m.mod:10`.
+pub(super) fn call_frames(program: &Program, i: usize) -> String {
+    let Some(p) = program.parameter_frames_of(i) else {
+        return String::new();
+    };
+    p.calls
+        .iter()
+        .map(|c| {
+            let file = program.files.get(c.file).map_or("", |f| f.name.as_str());
+            format!("{} at {file}:{}", frame_label(&c.frame), c.line)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -239,8 +239,9 @@ impl Walk<'_> {
 }
 
 /// The frame of motion `i`, whose work object is a routine parameter, from what the calls
-/// that reach it pass: the one work object when all pass the same, else an issue naming each
-/// call.
+/// that reach it pass: the one work object when all pass the same; else an issue naming each
+/// call and, when every call names its work object, the frame per call
+/// ([`ParameterFrames`]).
 fn parameter_frame(
     i: usize,
     passed: &[(Option<String>, usize, usize)],
@@ -248,8 +249,7 @@ fn parameter_frame(
     out: &mut Collected,
 ) {
     let file_name = |f: usize| files.get(f).map_or("", |x| x.name.as_str());
-    let m = &mut out.motions[i];
-    let Some(param) = m.frame.as_ref().map(|f| f.name.clone()) else {
+    let Some(param) = out.motions[i].frame.as_ref().map(|f| f.name.clone()) else {
         return;
     };
     let mut names: Vec<Option<String>> = Vec::new();
@@ -262,7 +262,14 @@ fn parameter_frame(
             names.push(p.clone());
         }
     }
-    let sites = passed
+    // Each call once, in the order the walk made them.
+    let mut calls: Vec<&(Option<String>, usize, usize)> = Vec::new();
+    for c in passed {
+        if !calls.iter().any(|d| (d.1, d.2) == (c.1, c.2)) {
+            calls.push(c);
+        }
+    }
+    let sites = calls
         .iter()
         .map(|(p, f, l)| {
             format!(
@@ -273,29 +280,57 @@ fn parameter_frame(
         })
         .collect::<Vec<_>>()
         .join(", ");
-    m.issues
+    out.motions[i]
+        .issues
         .retain(|x| !x.starts_with(&format!("the work object '{param}' is a ")));
-    match names.as_slice() {
-        [Some(name)] => {
-            m.frame = if name.eq_ignore_ascii_case("wobj0") {
-                None
-            } else {
-                let decl = match out.data.get(&name.to_ascii_lowercase()) {
-                    Some(Data::Wobj(d)) => *d,
-                    _ => None,
-                };
-                Some(FrameRef {
-                    name: name.clone(),
-                    decl,
-                })
-            };
-            m.frame_source = FrameSource::of(&m.frame);
-        }
-        _ => m.issues.push(format!(
+    if let [Some(name)] = names.as_slice() {
+        let m = &mut out.motions[i];
+        m.frame = passed_frame(name, &out.data);
+        m.frame_source = FrameSource::of(&m.frame);
+        return;
+    }
+    if names.iter().any(Option::is_none) {
+        out.motions[i].issues.push(format!(
             "the work object '{param}' is a routine parameter and the calls pass different \
              frames or an expression ({sites}): one target cannot be right in each"
-        )),
+        ));
+        return;
     }
+    let issue = format!(
+        "the work object '{param}' is a routine parameter and the calls pass different frames \
+         ({sites}): one target cannot be right in each (frame mode corrects each call through \
+         its own frame)"
+    );
+    let calls = calls
+        .iter()
+        .map(|(p, file, line)| CallFrame {
+            frame: p.as_deref().and_then(|n| passed_frame(n, &out.data)),
+            file: *file,
+            line: *line,
+        })
+        .collect();
+    out.motions[i].issues.push(issue.clone());
+    out.parameter_frames.push(ParameterFrames {
+        motion: i,
+        calls,
+        issue,
+    });
+}
+
+/// The frame a call passes by name: `None` for `wobj0` (the robot base frame), else the work
+/// object with its declaration, if the program declares it.
+fn passed_frame(name: &str, data: &HashMap<String, Data>) -> Option<FrameRef> {
+    if name.eq_ignore_ascii_case("wobj0") {
+        return None;
+    }
+    let decl = match data.get(&name.to_ascii_lowercase()) {
+        Some(Data::Wobj(d)) => *d,
+        _ => None,
+    };
+    Some(FrameRef {
+        name: name.to_string(),
+        decl,
+    })
 }
 
 /// The parameters of a routine header `(PERS wobjdata w, robtarget p, \num n)` in

@@ -31,8 +31,10 @@
 //! call is listed and not followed): each motion reached gets its rank in execution order
 //! ([`Motion::execution`]), and a work object passed as a routine parameter is resolved per
 //! call through the chain of calls. When every call passes the same work object the motion
-//! is in that frame; when calls pass different ones (or an expression) the motion is not
-//! corrected and its reason names each call. A target passed as a parameter is not resolved.
+//! is in that frame; when calls pass different named ones, each call's frame is kept
+//! ([`Program::parameter_frames`]): frame mode corrects each call through its own frame, and
+//! targets mode, whose one target line cannot be right in each, does not correct it and names
+//! each call (as for a call that passes an expression). A target passed as a parameter is not resolved.
 //!
 //! Passed through and listed in `not_understood`: statements that use a target, tool or work
 //! object in a way not modelled (`Offs(p10,0,0,50)`, `RelTool`, `p10.trans.z := ..`,
@@ -58,9 +60,9 @@ use robocal_kinematics::pose::{AngleUnit, LengthUnit, PoseConvention};
 use crate::dialect::Dialect;
 use crate::error::{Location, ProgramError, Result};
 use crate::model::{
-    CartesianTarget, Configuration, FrameRef, FrameSource, JointTarget, Motion, MotionForm,
-    MoveKind, NotUnderstood, NumberField, PoseDecl, PoseEncoding, Program, SourceFile, Span,
-    Target, TargetOffset,
+    CallFrame, CartesianTarget, Configuration, FrameRef, FrameSource, JointTarget, Motion,
+    MotionForm, MoveKind, NotUnderstood, NumberField, ParameterFrames, PoseDecl, PoseEncoding,
+    Program, SourceFile, Span, Target, TargetOffset,
 };
 
 use calls::*;
@@ -210,4 +212,6 @@ struct Collected {
     condition: Option<String>,
     /// Motion targets to fill from declarations once every motion is read.
     pending: Vec<PendingTarget>,
+    /// The frame per call of the motions whose work object the calls set differently.
+    parameter_frames: Vec<ParameterFrames>,
 }

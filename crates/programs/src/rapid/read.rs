@@ -52,6 +52,8 @@ pub(super) fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
     out.not_understood.sort_by_key(|n| (n.file, n.line));
     out.not_understood.dedup();
     program.not_understood = out.not_understood;
+    out.parameter_frames.sort_by_key(|p| p.motion);
+    program.parameter_frames = out.parameter_frames;
     Ok(program)
 }
 
@@ -515,6 +517,28 @@ impl Reader {
                     f.name,
                     file_name(*fi)
                 ));
+            }
+        }
+        // The same for the work object each call passes to a motion whose frame is a
+        // routine parameter.
+        for per_call in &mut self.out.parameter_frames {
+            for c in &mut per_call.calls {
+                let Some(f) = &mut c.frame else { continue };
+                let key = f.name.to_ascii_lowercase();
+                if let Some(&d) = self.wobj_assigned.get(&key) {
+                    f.decl = Some(d);
+                } else if let Some((fi, l)) = self.wobj_runtime.get(&key)
+                    && let Some(m) = self.out.motions.get_mut(per_call.motion)
+                {
+                    m.issues.push(format!(
+                        "the work object {} that the call at {}:{} passes is assigned at run \
+                         time at {}:{l}: its declared value is not the one the motion uses",
+                        f.name,
+                        file_name(c.file),
+                        c.line,
+                        file_name(*fi)
+                    ));
+                }
             }
         }
         for m in &mut self.out.motions {
