@@ -47,7 +47,14 @@ fn close(a: &Isometry3<f64>, b: &Isometry3<f64>) -> bool {
 fn parse(text: &str) -> Program {
     parse_program(
         "rapid",
-        vec![SourceFile::new("pc.mod", text.as_bytes().to_vec())],
+        vec![SourceFile::new(
+            if text.starts_with("MODULE TP") {
+                "tp.mod"
+            } else {
+                "pc.mod"
+            },
+            text.as_bytes().to_vec(),
+        )],
     )
     .unwrap()
 }
@@ -196,10 +203,7 @@ fn a_routine_called_only_in_other_frames_is_left_as_is() {
 
 #[test]
 fn a_run_time_value_of_a_passed_work_object_is_not_corrected_through_its_frame() {
-    let text = PROGRAM.replace(
-        "    work wB;\n",
-        "    work wB; wA.uframe.trans.x := 410;\n",
-    );
+    let text = PROGRAM.replace("    work wB;\n", "    work wB; wA.uframe.trans.x := 410;\n");
     let p = parse(&text);
     let out = correct(&p, Mode::Frame, Scope::WorkObject, Some("wA")).unwrap();
     let (v, why) = at(&out, ROUTINE_LINE);
@@ -234,4 +238,69 @@ fn the_checked_path_takes_the_motion_in_the_frame_of_its_first_call() {
         "{}",
         note.message
     );
+}
+
+/// `go` takes its target as a parameter: `go p1` twice, then `move2` with two targets.
+const TARGET_PARAMS: &str = "MODULE TP
+  PERS tooldata tGun:=[TRUE,[[0,0,100],[1,0,0,0]],[1,[0,0,1],[1,0,0,0],0,0,0]];
+  PERS wobjdata wA:=[FALSE,TRUE,\"\",[[400,-100,300],[1,0,0,0]],[[0,0,0],[1,0,0,0]]];
+  CONST robtarget p1:=[[10,20,30],[0,0,1,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];
+  CONST robtarget p2:=[[50,20,30],[0,0,1,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];
+  CONST robtarget p3:=[[90,20,30],[0,0,1,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];
+  PROC main()
+    go p1;
+    go p1;
+    move2 p2;
+    move2 p3;
+  ENDPROC
+  PROC go(robtarget p)
+    MoveL p,v100,fine,tGun\\WObj:=wA;
+  ENDPROC
+  PROC move2(robtarget q)
+    MoveL q,v100,fine,tGun\\WObj:=wA;
+  ENDPROC
+ENDMODULE
+";
+
+#[test]
+fn a_target_parameter_every_call_sets_alike_is_that_target() {
+    let p = parse(TARGET_PARAMS);
+    // `move2` is a routine of the program, called, though it is named like an instruction.
+    let lines: Vec<(usize, Option<usize>)> =
+        p.motions.iter().map(|m| (m.line, m.execution)).collect();
+    assert_eq!(lines, [(14, Some(0)), (17, Some(1))]);
+    let go = p.motions.iter().find(|m| m.line == 14).unwrap();
+    assert_eq!(go.target_name(), "p1");
+    assert!(go.issues.is_empty(), "{:?}", go.issues);
+    let out = correct(&p, Mode::Targets, Scope::WorkObject, None).unwrap();
+    let (v, why) = at(&out, 14);
+    assert_eq!(v, Verdict::Corrected, "{why}");
+    // p1 (line 4) is moved as seen in wA: uframe^-1 C uframe p1.
+    let q = reparse(&out);
+    let Target::Cartesian(before) = &go.target else {
+        panic!("p1 is Cartesian")
+    };
+    let after = q.motions.iter().find(|m| m.line == 14).unwrap();
+    let Target::Cartesian(after) = &after.target else {
+        panic!("p1 is Cartesian")
+    };
+    let wa = frame(&p, "wA");
+    assert!(close(
+        &after.pose,
+        &(wa.inverse() * c_rot() * wa * before.pose)
+    ));
+    // The routine called with two targets is not corrected and names both calls; p2 and p3
+    // stay as declared.
+    let (v, why) = at(&out, 17);
+    assert_eq!(v, Verdict::NotCorrected);
+    assert!(
+        why.contains("the calls pass different targets (p2 at tp.mod:10, p3 at tp.mod:11)"),
+        "{why}"
+    );
+    for n in [5, 6] {
+        assert_eq!(
+            line(&out.files[0].bytes, n),
+            TARGET_PARAMS.lines().nth(n - 1).unwrap()
+        );
+    }
 }

@@ -100,16 +100,28 @@ pub(super) fn follow_calls(calls: &CallGraph, files: &[SourceFile], out: &mut Co
         order: Vec::new(),
         seen: vec![false; out.motions.len()],
         passed: HashMap::new(),
+        targets: HashMap::new(),
         stopped: Vec::new(),
         stack: Vec::new(),
         steps: 0,
     };
-    w.walk("main", &HashMap::new(), None, &out.motions);
+    w.walk(
+        "main",
+        &HashMap::new(),
+        None,
+        &out.motions,
+        &out.target_params,
+    );
     for (rank, &i) in w.order.iter().enumerate() {
         out.motions[i].execution = Some(rank);
     }
     for (i, passed) in w.passed {
         parameter_frame(i, &passed, files, out);
+    }
+    let mut targets: Vec<_> = w.targets.into_iter().collect();
+    targets.sort_by_key(|(i, _)| *i);
+    for (i, passed) in targets {
+        parameter_target(i, &passed, files, out);
     }
     for (file, line) in w.stopped {
         if let Some(f) = files.get(file) {
@@ -136,6 +148,9 @@ struct Walk<'a> {
     seen: Vec<bool>,
     /// Per motion: the work object each call passes, and the call's place.
     passed: HashMap<usize, Vec<(Option<String>, usize, usize)>>,
+    /// Per motion whose end point is a parameter: the target each call passes, and the
+    /// call's place.
+    targets: HashMap<usize, Vec<(Option<String>, usize, usize)>>,
     /// Calls not followed (recursive or too deep): file and line.
     stopped: Vec<(usize, usize)>,
     /// The routines being walked, outermost first.
@@ -152,6 +167,7 @@ impl Walk<'_> {
         bindings: &HashMap<String, Option<String>>,
         site: Option<(usize, usize)>,
         motions: &[Motion],
+        target_params: &HashMap<usize, (String, String)>,
     ) {
         let Some(events) = self.calls.events.get(routine) else {
             return;
@@ -163,7 +179,16 @@ impl Walk<'_> {
                 break;
             }
             match ev {
-                Event::Motion(i) => self.motion(*i, bindings, site, motions),
+                Event::Motion(i) => {
+                    self.motion(*i, bindings, site, motions);
+                    if let (Some((name, _)), Some((file, line))) = (target_params.get(i), site) {
+                        let passed = bindings.get(name).cloned().flatten();
+                        self.targets
+                            .entry(*i)
+                            .or_default()
+                            .push((passed, file, line));
+                    }
+                }
                 Event::Call {
                     callee,
                     args,
@@ -177,7 +202,7 @@ impl Walk<'_> {
                         continue;
                     }
                     let inner = self.bind(callee, args, bindings);
-                    self.walk(callee, &inner, Some((*file, *line)), motions);
+                    self.walk(callee, &inner, Some((*file, *line)), motions, target_params);
                 }
             }
         }
@@ -315,6 +340,75 @@ fn parameter_frame(
         calls,
         issue,
     });
+}
+
+/// The end point of motion `i`, a target parameter of its routine, from what the calls that
+/// reach it pass: the declared target when every call passes the same one (filled in with the
+/// other declared targets, [`fill_declared_targets`]); else the issue names each call.
+fn parameter_target(
+    i: usize,
+    passed: &[(Option<String>, usize, usize)],
+    files: &[SourceFile],
+    out: &mut Collected,
+) {
+    let Some((_, ty)) = out.target_params.get(&i).cloned() else {
+        return;
+    };
+    let Some(m) = out.motions.get_mut(i) else {
+        return;
+    };
+    let Target::Unknown(text) = &m.target else {
+        return;
+    };
+    let issue = target_parameter_issue(text, &ty);
+    let mut names: Vec<Option<String>> = Vec::new();
+    for (p, _, _) in passed {
+        let key = p.as_ref().map(|n| n.to_ascii_lowercase());
+        if !names.contains(&key) {
+            names.push(key);
+        }
+    }
+    let declared = |key: &str| match out.data.get(key) {
+        Some(Data::Rob(_)) => ty == "robtarget",
+        Some(Data::Joint(_)) => ty == "jointtarget",
+        _ => false,
+    };
+    if let [Some(key)] = names.as_slice()
+        && declared(key)
+    {
+        m.issues.retain(|x| *x != issue);
+        out.pending.push(PendingTarget {
+            motion: i,
+            via: false,
+            key: key.clone(),
+        });
+        return;
+    }
+    let file_name = |f: usize| files.get(f).map_or("", |x| x.name.as_str());
+    let mut sites: Vec<String> = Vec::new();
+    for (p, f, l) in passed {
+        let site = format!(
+            "{} at {}:{l}",
+            p.as_deref().unwrap_or("an expression"),
+            file_name(*f)
+        );
+        if !sites.contains(&site) {
+            sites.push(site);
+        }
+    }
+    let why = if names.len() > 1 {
+        "the calls pass different targets"
+    } else {
+        "the call passes no declared target of this module"
+    };
+    let text = text.clone();
+    if let Some(x) = m.issues.iter_mut().find(|x| **x == issue) {
+        *x = format!(
+            "the target '{text}' is a {ty} parameter of the routine and {why} ({}): the \
+             target per call is not resolved",
+            sites.join(", ")
+        );
+    }
 }
 
 /// The frame a call passes by name: `None` for `wobj0` (the robot base frame), else the work

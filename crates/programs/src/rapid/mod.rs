@@ -34,7 +34,9 @@
 //! is in that frame; when calls pass different named ones, each call's frame is kept
 //! ([`Program::parameter_frames`]): frame mode corrects each call through its own frame, and
 //! targets mode, whose one target line cannot be right in each, does not correct it and names
-//! each call (as for a call that passes an expression). A target passed as a parameter is not resolved.
+//! each call (as for a call that passes an expression). A target passed as a parameter is
+//! the declared target the calls pass when every call passes the same one; calls that pass
+//! different targets (or an expression) leave the motion not corrected, each call named.
 //!
 //! Passed through and listed in `not_understood`: statements that use a target, tool or work
 //! object in a way not modelled (`Offs(p10,0,0,50)`, `RelTool`, `p10.trans.z := ..`,
@@ -214,4 +216,7 @@ struct Collected {
     pending: Vec<PendingTarget>,
     /// The frame per call of the motions whose work object the calls set differently.
     parameter_frames: Vec<ParameterFrames>,
+    /// The motions whose end point is a parameter of their routine: motion index -> the
+    /// parameter's lower-case name and type (`robtarget`, `jointtarget`).
+    target_params: HashMap<usize, (String, String)>,
 }

@@ -457,6 +457,7 @@ pub(super) fn motion(
     m.condition = out.condition.clone();
     crate::limits::check_motion_count(out.motions.len(), ctx.file, line)?;
     let motion = out.motions.len();
+    note_target_parameter(out, motion, &m.target);
     for (key, via) in [(target_key, false), (via_key, true)] {
         if let Some(key) = key {
             out.pending.push(PendingTarget { motion, via, key });
@@ -464,6 +465,17 @@ pub(super) fn motion(
     }
     out.motions.push(m);
     Ok(true)
+}
+
+/// Records motion `motion` for the calls to resolve when its end point `target` is a
+/// parameter of the routine being read.
+fn note_target_parameter(out: &mut Collected, motion: usize, target: &Target) {
+    if let Target::Unknown(text) = target
+        && let Some(ty) = out.params.get(&text.to_ascii_lowercase())
+    {
+        out.target_params
+            .insert(motion, (text.to_ascii_lowercase(), ty.clone()));
+    }
 }
 
 /// The tool argument and the `\WObj` option of a motion instruction (`None` for `tool0`
@@ -519,13 +531,21 @@ fn routine_issues(
             .params
             .get(&ctx.tok_text(&ctx.tokens[to.from]).to_ascii_lowercase())
     {
-        issues.push(format!(
-            "the target '{}' is a {ty} parameter of the routine: each call passes its own, and \
-             the target per call is not resolved",
-            ctx.tok_text(&ctx.tokens[to.from])
+        issues.push(target_parameter_issue(
+            ctx.tok_text(&ctx.tokens[to.from]),
+            ty,
         ));
     }
     (frame_source, issues)
+}
+
+/// The reader's issue for a motion whose end point is the routine's parameter `name` of type
+/// `ty`, until the calls resolve it ([`super::calls`]).
+pub(super) fn target_parameter_issue(name: &str, ty: &str) -> String {
+    format!(
+        "the target '{name}' is a {ty} parameter of the routine: each call passes its own, and \
+         the target per call is not resolved"
+    )
 }
 
 /// A target, its offset and the declaration to fill it from, as a motion argument reads.

@@ -41,8 +41,9 @@ pub(super) fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
         }
     }
     r.calls.take_motions(&r.routine, r.out.motions.len());
-    fill_declared_targets(&mut r.out);
+    // The calls first: a target parameter the calls resolve is filled with the others.
     follow_calls(&r.calls, &files, &mut r.out);
+    fill_declared_targets(&mut r.out);
     r.flag_run_time_assignments(&files);
     let mut out = r.out;
     let mut program = Program::new("rapid", files);
@@ -190,7 +191,8 @@ impl Reader {
         if self.displacement(ctx, s, &lower) || self.assignment(ctx, s, &lower, depth)? {
             return Ok(());
         }
-        if is_unmodelled_motion(word) {
+        // A routine of the program named like a motion instruction (`MoveToHome`) is a call.
+        if is_unmodelled_motion(word) && !self.routines.contains(&lower) {
             return self.unmodelled_motion(ctx, s);
         }
         if self.uses_geometry(ctx, s) {
