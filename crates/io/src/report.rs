@@ -1,7 +1,7 @@
 //! The `report.json` document.
 //!
 //! ```json
-//! {"schema_version": 2, "frame": "base", "units": "SI", "feasible": true, "samples": 101, "max_position_deviation_m": 0.0, "max_rotation_deviation_rad": 0.0,
+//! {"schema_version": 3, "frame": "base", "units": "SI", "feasible": true, "samples": 101, "max_position_deviation_m": 0.0, "max_rotation_deviation_rad": 0.0,
 //!  "max_joint_step_rad": 0.001, "segments": [{"from": 0, "to": 1, "move": "L", "feasible": true, "reasons": []}],
 //!  "waypoints": [{"index": 0, "position_deviation_m": 0.0, "rotation_deviation_rad": 0.0, "feasible": true}],
 //!  "singular_regions": [{"start_m": 0.1, "end_m": 0.2, "min_manipulability": 0.004}],
@@ -21,8 +21,10 @@ use robocal_pathregen::{
 /// The version of the `report.json` layout this crate writes; raised when a field changes
 /// meaning or is removed, or a field a reader must not overlook is added (2: the
 /// registration's bounds per waypoint, `uncertainty_95_m`, `uncertainty_95_rad`,
-/// `extrapolated`, and the `uncertainty` section of a calibration).
-pub const REPORT_SCHEMA_VERSION: u32 = 2;
+/// `extrapolated`, and the `uncertainty` section of a calibration; 3: a program's per-motion
+/// verdicts `program.motions` and `program_order`, which lists the motions the program's
+/// entry routine never reaches and a check therefore did not check).
+pub const REPORT_SCHEMA_VERSION: u32 = 3;
 
 /// The `report.json` document (see the module docs).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

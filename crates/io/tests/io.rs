@@ -83,7 +83,7 @@ fn report_has_schema_version_frame_and_units() {
     let regen = follow_path(&robot, &path, &q0, &Params::default()).unwrap();
     let report = Report::new(&regen, robot.name());
     let doc: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
-    assert_eq!(doc["schema_version"], 2);
+    assert_eq!(doc["schema_version"], 3);
     assert_eq!(doc["frame"], "base");
     assert_eq!(doc["units"], "SI");
 }

@@ -46,7 +46,7 @@ fn the_example_as_it_is_draws_no_warning_and_has_a_bound_per_waypoint() {
     }
     let c = calibrate(&cell, &pairs, &path, &CalibrateOptions::default()).unwrap();
     let doc: serde_json::Value = serde_json::from_str(&c.report.to_json()).unwrap();
-    assert_eq!(doc["schema_version"], 2);
+    assert_eq!(doc["schema_version"], 3);
     let w = &doc["waypoints"][0];
     assert!(w["uncertainty_95_m"].as_f64().unwrap() > 0.0, "{w}");
     assert!(w["uncertainty_95_rad"].as_f64().unwrap() > 0.0, "{w}");
