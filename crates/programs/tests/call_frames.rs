@@ -132,6 +132,14 @@ fn the_reader_keeps_the_frame_of_each_call() {
         assert_eq!(p.frames[f.decl.unwrap()].name, f.name);
     }
     assert!(p.motions[i].issues.contains(&per_call.issue));
+    // The calls are followed, so they are not listed as passed over.
+    assert!(
+        p.not_understood
+            .iter()
+            .all(|n| n.line != 11 && n.line != 12),
+        "{:?}",
+        p.not_understood
+    );
 }
 
 #[test]

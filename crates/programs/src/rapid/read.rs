@@ -195,10 +195,13 @@ impl Reader {
         if is_unmodelled_motion(word) && !self.routines.contains(&lower) {
             return self.unmodelled_motion(ctx, s);
         }
-        if self.uses_geometry(ctx, s) {
+        // A call of a program routine whose arguments are plain names is followed: the
+        // motions it reaches carry what each call passes. Any other statement that names a
+        // target, tool or work object is listed.
+        let followed = self.call(ctx, s, &lower);
+        if self.uses_geometry(ctx, s) && !followed {
             self.out.not_understood.push(ctx.not_understood(head.line));
         }
-        self.call(ctx, s, &lower);
         Ok(())
     }
 
@@ -473,21 +476,23 @@ impl Reader {
     }
 
     /// A call of another routine of the program (`lower`, at token `s`) may move the robot:
-    /// recorded with its plain-name arguments.
-    fn call(&mut self, ctx: &Ctx, s: usize, lower: &str) {
+    /// recorded with its plain-name arguments. True when it is such a call and every argument
+    /// is a plain name.
+    fn call(&mut self, ctx: &Ctx, s: usize, lower: &str) -> bool {
         if !self.routines.iter().any(|r| r == lower) {
-            return;
+            return false;
         }
         let tokens = ctx.tokens;
         self.moved_in_routine = true;
         let (args, _) = split_args(ctx, s + 1, tokens.len().saturating_sub(1));
-        let args = args
+        let args: Vec<Option<String>> = args
             .iter()
             .map(|a| {
                 (a.to - a.from == 1 && tokens[a.from].kind == TokKind::Ident)
                     .then(|| ctx.tok_text(&tokens[a.from]).to_string())
             })
             .collect();
+        let plain = args.iter().all(Option::is_some);
         self.calls
             .events
             .entry(self.routine.clone())
@@ -498,6 +503,7 @@ impl Reader {
                 file: ctx.index,
                 line: tokens[s].line,
             });
+        plain
     }
 
     /// Work objects assigned once, unconditionally, at the start of `main`: the motions in
