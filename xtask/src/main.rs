@@ -51,7 +51,9 @@ fn bench(args: BenchArgs, root: &std::path::Path) -> anyhow::Result<ExitCode> {
         // Under the main target directory (ignored by git), apart from the main workspace's
         // builds: the feature sets differ, so sharing would only rebuild back and forth.
         .arg("--target-dir")
-        .arg(root.join("target").join("bench"));
+        .arg(root.join("target").join("bench"))
+        // Criterion's reports beside the build, not in crates/bench/target.
+        .env("CRITERION_HOME", root.join("target").join("bench").join("criterion"));
     if let Some(name) = &args.bench {
         cmd.arg("--bench").arg(name);
     }
