@@ -11,9 +11,7 @@
 
 use nalgebra::Isometry3;
 use rayon::prelude::*;
-use robocal_ik::{
-    IkConfig, IkSolver, IterativeSolver, JointLimitPolicy, LevenbergMarquardt, StepRule,
-};
+use robocal_ik::{IkConfig, IkSolver, IterativeSolver, JointLimitPolicy, LevenbergMarquardt};
 use robocal_kinematics::Robot;
 use robocal_progress::{NoProgress, Progress};
 
@@ -133,14 +131,13 @@ fn candidate(regen: &Regeneration) -> BranchCandidate {
 /// # Errors
 /// As [`follow_path_with`]; [`crate::PathError::NoStartConfiguration`] when no start is given
 /// and no branch reaches waypoint 0.
-pub fn regenerate_best_branch<R: StepRule + Sync + ?Sized>(
+pub fn regenerate_best_branch(
     robot: &Robot,
     path: &Path,
     start: Option<&[f64]>,
     params: &Params,
-    rule: &R,
 ) -> Result<BranchSearch> {
-    regenerate_best_branch_with(robot, path, start, params, rule, &NoProgress)
+    regenerate_best_branch_with(robot, path, start, params, &NoProgress)
 }
 
 /// [`regenerate_best_branch`] reporting to `progress`: one step "branch search" whose units
@@ -151,17 +148,16 @@ pub fn regenerate_best_branch<R: StepRule + Sync + ?Sized>(
 ///
 /// # Errors
 /// As [`regenerate_best_branch`].
-pub fn regenerate_best_branch_with<R: StepRule + Sync + ?Sized>(
+pub fn regenerate_best_branch_with(
     robot: &Robot,
     path: &Path,
     start: Option<&[f64]>,
     params: &Params,
-    rule: &R,
     progress: &dyn Progress,
 ) -> Result<BranchSearch> {
     let mut regens = Vec::new();
     if let Some(q) = start {
-        let regen = follow_path_with(robot, path, q, params, rule, &mut |_, _| {})?;
+        let regen = follow_path_with(robot, path, q, params, &mut |_, _| {})?;
         let c = candidate(&regen);
         if c.feasible && c.within_max_deviation {
             return Ok(BranchSearch {
@@ -195,7 +191,7 @@ pub fn regenerate_best_branch_with<R: StepRule + Sync + ?Sized>(
         .collect();
     progress.begin("branch search", starts.len() as u64);
     let (mut candidates, mut best, stopped) = search(
-        robot, path, params, rule, start, &phase1, candidates, None, true, progress,
+        robot, path, params, start, &phase1, candidates, None, true, progress,
     )?;
     progress.finish();
     if best.is_none() && !stopped.is_empty() {
@@ -203,7 +199,7 @@ pub fn regenerate_best_branch_with<R: StepRule + Sync + ?Sized>(
             stopped.iter().map(|&i| (i, &starts[i - offset])).collect();
         progress.begin("branch search (to the end)", phase2.len() as u64);
         let (c, b, _) = search(
-            robot, path, params, rule, start, &phase2, candidates, given, false, progress,
+            robot, path, params, start, &phase2, candidates, given, false, progress,
         )?;
         progress.finish();
         candidates = c;
@@ -270,11 +266,10 @@ type Searched = (
 /// branch stops at its first infeasible segment, is not kept and is listed as stopped. The
 /// error of the lowest index wins.
 #[allow(clippy::too_many_arguments)]
-fn search<R: StepRule + Sync + ?Sized>(
+fn search(
     robot: &Robot,
     path: &Path,
     params: &Params,
-    rule: &R,
     start: Option<&[f64]>,
     branches: &[(usize, &Vec<f64>)],
     candidates: Vec<Option<BranchCandidate>>,
@@ -289,15 +284,7 @@ fn search<R: StepRule + Sync + ?Sized>(
         None::<(usize, crate::PathError)>,
     ));
     branches.par_iter().for_each(|&(index, q)| {
-        let r = crate::check::follow(
-            robot,
-            path,
-            q,
-            params,
-            rule,
-            &mut |_, _| {},
-            stop_at_infeasible,
-        );
+        let r = crate::check::follow(robot, path, q, params, &mut |_, _| {}, stop_at_infeasible);
         progress.advance(1);
         // A panic in a worker is resumed on the caller by rayon; the data stays usable.
         let mut guard = state

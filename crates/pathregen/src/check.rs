@@ -31,7 +31,7 @@ use robocal_kinematics::{Robot, jacobian_svd, yoshikawa};
 
 use crate::branch::{FAR_MAX_JOINT_STEP, branch_solver, ik_config};
 use crate::error::{PathError, Result};
-use crate::params::{MAX_SAMPLES_PER_PATH, Params};
+use crate::params::{MAX_SAMPLES_PER_PATH, Params, with_step_rule};
 use crate::path::{MoveType, Path};
 use crate::sampling::LinearMove;
 
@@ -622,31 +622,52 @@ pub fn follow_path(
     start: &[f64],
     params: &Params,
 ) -> Result<Regeneration> {
-    let rule = params.default_rule();
-    follow_path_with(robot, path, start, params, &rule, &mut |_, _| {})
+    follow_path_with(robot, path, start, params, &mut |_, _| {})
 }
 
-/// Follows `path` from `start` with any step rule from `robocal_ik`, calling
-/// `progress(samples_done, samples_estimated)` after every segment.
+/// Follows `path` from `start` with the step rule of `params` ([`Params::rule`], built by
+/// [`Params::step_rule`]), calling `progress(samples_done, samples_estimated)` after every
+/// segment.
 ///
 /// # Errors
 /// As [`follow_path`], and the step rule's own check (e.g. Newton-Raphson on 7 joints).
-pub fn follow_path_with<R: StepRule + ?Sized>(
+pub fn follow_path_with(
     robot: &Robot,
     path: &Path,
     start: &[f64],
     params: &Params,
-    rule: &R,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Regeneration> {
-    Ok(follow(robot, path, start, params, rule, progress, false)?.0)
+    Ok(follow(robot, path, start, params, progress, false)?.0)
 }
 
 /// [`follow_path_with`], optionally stopping at the end of the first segment (or the start
 /// waypoint) that has a sample with a reason ([`crate::verdict::sample_has_reason`]): then
 /// the regeneration holds the samples up to there and the waypoint it stopped at is returned.
-/// A path followed to its end without such a sample is feasible.
-pub(crate) fn follow<R: StepRule + ?Sized>(
+/// A path followed to its end without such a sample is feasible. The rule is built here, once
+/// per path, and the follower is compiled for the concrete default rule.
+pub(crate) fn follow(
+    robot: &Robot,
+    path: &Path,
+    start: &[f64],
+    params: &Params,
+    progress: &mut dyn FnMut(usize, usize),
+    stop_at_infeasible: bool,
+) -> Result<(Regeneration, Option<usize>)> {
+    params.validate()?;
+    with_step_rule!(params, |rule| follow_rule(
+        robot,
+        path,
+        start,
+        params,
+        rule,
+        progress,
+        stop_at_infeasible
+    ))
+}
+
+/// [`follow`] with the rule `rule` (built from `params`).
+fn follow_rule<R: StepRule + ?Sized>(
     robot: &Robot,
     path: &Path,
     start: &[f64],
@@ -655,7 +676,6 @@ pub(crate) fn follow<R: StepRule + ?Sized>(
     progress: &mut dyn FnMut(usize, usize),
     stop_at_infeasible: bool,
 ) -> Result<(Regeneration, Option<usize>)> {
-    params.validate()?;
     if path.is_empty() {
         return Err(PathError::EmptyPath {
             source_name: "path".into(),

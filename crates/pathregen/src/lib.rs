@@ -23,8 +23,8 @@ pub use check::{
 };
 pub use error::{PathError, Result};
 pub use params::{
-    MAX_SAMPLES_PER_PATH, MIN_STEP_ANGLE_RAD, MIN_STEP_LENGTH_M, Params, W0_FRACTION_OF_MEDIAN,
-    W0Basis, WRIST_FLIP_ANGLE_RAD, WRIST_FLIP_TRAVEL_M,
+    MAX_SAMPLES_PER_PATH, MIN_STEP_ANGLE_RAD, MIN_STEP_LENGTH_M, Params, ParamsRule,
+    W0_FRACTION_OF_MEDIAN, W0Basis, WRIST_FLIP_ANGLE_RAD, WRIST_FLIP_TRAVEL_M,
 };
 pub use path::{MoveType, Path, Tag, Waypoint};
 pub use sampling::LinearMove;

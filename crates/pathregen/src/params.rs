@@ -1,7 +1,11 @@
 //! Parameters of the feasibility check, with their documented defaults.
 
-use robocal_ik::{Damping, ErrorMeasure, TaskWeights, WeightedDls};
+use nalgebra::{Matrix6xX, Vector6};
+use robocal_ik::{
+    Damping, ErrorMeasure, StepInfo, StepRule, StepRuleKind, TaskWeights, WeightedDls,
+};
 use robocal_kinematics::Robot;
+use robocal_kinematics::sym6::JjtFactor;
 
 use crate::error::{PathError, Result};
 
@@ -81,6 +85,12 @@ impl W0Basis {
 /// issue: 1 mm / 0.5 deg).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Params {
+    /// The IK step rule `J*` of eq 3.18, by name (`wdls` by default: weighted DLS with identity
+    /// weights and eq 3.17 damping). The two rules with eq 3.17 damping (`wdls`, `dls-manip`)
+    /// damp with [`Params::w0`] and [`Params::mu0`]; every other rule keeps the parameters
+    /// [`StepRuleKind::description`] states. [`Params::step_rule`] builds it.
+    #[serde(serialize_with = "ser_rule")]
+    pub rule: StepRuleKind,
     /// Manipulability below which damping starts and a sample counts as near-singular
     /// (eq 3.17). Default 0.01 (SI, thesis case study).
     pub w0: f64,
@@ -144,9 +154,14 @@ fn ser_measure<S: serde::Serializer>(
     s.serialize_str(m.name())
 }
 
+fn ser_rule<S: serde::Serializer>(r: &StepRuleKind, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(r.name())
+}
+
 impl Default for Params {
     fn default() -> Self {
         Params {
+            rule: StepRuleKind::Wdls,
             w0: 0.01,
             w0_basis: W0Basis::Absolute,
             mu0: 0.1,
@@ -295,9 +310,95 @@ impl Params {
         }
     }
 
-    /// The default step rule: weighted DLS with identity weights and eq 3.17 damping
-    /// (`dq = J^T (J J^T + mu^2 I)^-1 K e`, `mu^2 = mu0^2 (1 - W/W0)^2` for `W < W0`).
-    pub fn default_rule(&self) -> WeightedDls {
-        WeightedDls::new(TaskWeights::Identity, None, self.damping())
+    /// The step rule [`Params::rule`] names, with eq 3.17 damping from these `w0` and `mu0`
+    /// for the rules that use it: the one place the rule is built, so the damping and the
+    /// verdict's `W0` are always the same number. The default `wdls` is
+    /// `dq = J^T (J J^T + mu^2 I)^-1 K e`, `mu^2 = mu0^2 (1 - W/W0)^2` for `W < W0`.
+    pub fn step_rule(&self) -> ParamsRule {
+        match self.rule {
+            StepRuleKind::Wdls => ParamsRule::Wdls(WeightedDls::new(
+                TaskWeights::Identity,
+                None,
+                self.damping(),
+            )),
+            kind => ParamsRule::Boxed(kind.rule_with_manipulability(self.w0, self.mu0)),
+        }
     }
 }
+
+/// The step rule of a [`Params`] ([`Params::step_rule`]): the default weighted DLS as its
+/// concrete type, so that the follower's per-sample loop calls it without dynamic dispatch,
+/// and every other rule boxed. It is a [`StepRule`] itself (delegating to the rule inside).
+pub enum ParamsRule {
+    /// `wdls` with identity weights and eq 3.17 damping.
+    Wdls(WeightedDls),
+    /// Any other rule of [`StepRuleKind`].
+    Boxed(Box<dyn StepRule + Send + Sync>),
+}
+
+impl ParamsRule {
+    /// The rule as a trait object.
+    pub fn as_dyn(&self) -> &(dyn StepRule + Send + Sync) {
+        match self {
+            ParamsRule::Wdls(r) => r,
+            ParamsRule::Boxed(r) => r.as_ref(),
+        }
+    }
+}
+
+impl std::fmt::Debug for ParamsRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamsRule::Wdls(r) => f.debug_tuple("Wdls").field(r).finish(),
+            ParamsRule::Boxed(r) => f.debug_tuple("Boxed").field(&r.name()).finish(),
+        }
+    }
+}
+
+impl StepRule for ParamsRule {
+    fn name(&self) -> &'static str {
+        self.as_dyn().name()
+    }
+
+    fn check(&self, n_joints: usize) -> robocal_ik::Result<()> {
+        self.as_dyn().check(n_joints)
+    }
+
+    fn step(
+        &self,
+        jacobian: &Matrix6xX<f64>,
+        error: &Vector6<f64>,
+        dq: &mut [f64],
+    ) -> robocal_ik::Result<StepInfo> {
+        self.as_dyn().step(jacobian, error, dq)
+    }
+
+    fn step_prefactored(
+        &self,
+        jacobian: &Matrix6xX<f64>,
+        error: &Vector6<f64>,
+        dq: &mut [f64],
+        jjt: &JjtFactor,
+    ) -> robocal_ik::Result<StepInfo> {
+        self.as_dyn().step_prefactored(jacobian, error, dq, jjt)
+    }
+}
+
+/// Runs `$body` with `$rule` bound to the step rule of `$params` ([`Params::step_rule`]): the
+/// kind is matched once, and `$body` is compiled for the concrete weighted DLS (no dynamic
+/// dispatch on the default path) and for the boxed rule.
+macro_rules! with_step_rule {
+    ($params:expr, |$rule:ident| $body:expr) => {
+        match $params.step_rule() {
+            $crate::params::ParamsRule::Wdls(r) => {
+                let $rule = &r;
+                $body
+            }
+            $crate::params::ParamsRule::Boxed(r) => {
+                let $rule = r.as_ref();
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_step_rule;

@@ -149,7 +149,7 @@ fn probe_path(robot: &Robot, q_singular: &[f64], params: &Params) -> Result<(Pat
     };
     // Near the workspace boundary the lost direction points out of reach on one side: start
     // on the side the robot reaches, go into the singular pose and back out.
-    let rule = params.default_rule();
+    let rule = params.step_rule();
     let far = ik_config(params, params.max_iterations_far, FAR_MAX_JOINT_STEP);
     let mut tracker = Tracker::new(robot.clone(), &rule, far, q_singular)?;
     let mut best: Option<(f64, Isometry3<f64>, Vec<f64>)> = None;

@@ -204,8 +204,10 @@ fn bad_start_and_parameters_are_rejected() {
         &panda,
         &p7,
         &q7,
-        &Params::default(),
-        &robocal_ik::NewtonRaphson,
+        &Params {
+            rule: robocal_ik::StepRuleKind::Newton,
+            ..Params::default()
+        },
         &mut |_, _| {},
     )
     .unwrap_err();
@@ -218,8 +220,7 @@ fn unreachable_start_without_joints_is_an_error() {
     let far = Isometry3::translation(5.0, 0.0, 0.0);
     let path = Path::new(vec![Waypoint::linear(far)]);
     let params = Params::default();
-    let err =
-        regenerate_best_branch(&robot, &path, None, &params, &params.default_rule()).unwrap_err();
+    let err = regenerate_best_branch(&robot, &path, None, &params).unwrap_err();
     assert!(
         matches!(err, PathError::NoStartConfiguration { .. }),
         "{err:?}"
@@ -269,8 +270,7 @@ fn a_far_waypoint_is_rejected_before_sampling() {
     );
     // The branch search and a non-finite distance say the same.
     let params = Params::default();
-    let err = regenerate_best_branch(&robot, &path, Some(&q0), &params, &params.default_rule())
-        .unwrap_err();
+    let err = regenerate_best_branch(&robot, &path, Some(&q0), &params).unwrap_err();
     assert!(
         matches!(err, PathError::TooManySamples { segment: 1, .. }),
         "{err:?}"
@@ -517,8 +517,7 @@ fn stopping_infeasible_branches_keeps_the_choice_of_following_them_all() {
     let b = a * Isometry3::from_parts(nalgebra::Translation3::identity(), turn);
     let path = Path::new(vec![Waypoint::linear(a), Waypoint::linear(b)]);
     let params = Params::default();
-    let rule = params.default_rule();
-    let search = regenerate_best_branch(&robot, &path, None, &params, &rule).unwrap();
+    let search = regenerate_best_branch(&robot, &path, None, &params).unwrap();
     assert!(search.searched);
     let full: Vec<_> = search
         .candidates

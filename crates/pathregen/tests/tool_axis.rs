@@ -116,8 +116,7 @@ fn a_wrist_singular_line_becomes_feasible_with_the_tool_axis_free() {
     assert!(pv.min_manipulability < params.w0);
 
     let axis = ToolAxisParams::default();
-    let rule = params.default_rule();
-    let out = regenerate_tool_axis_free(&robot, &path, &start, &params, &axis, &rule).unwrap();
+    let out = regenerate_tool_axis_free(&robot, &path, &start, &params, &axis).unwrap();
     assert_eq!(out.rotation.outcome, ToolAxisOutcome::Rotated);
     assert!(out.rotation.searched && out.rotation.free);
     assert!(!out.rotation.programmed_feasible);
@@ -158,16 +157,8 @@ fn a_feasible_path_is_left_unchanged() {
     let path = Path::new(vec![Waypoint::linear(a), Waypoint::linear(b)]);
     let plain = follow_path(&robot, &path, &q0, &params).unwrap();
     assert!(plain.verdict().feasible);
-    let rule = params.default_rule();
-    let out = regenerate_tool_axis_free(
-        &robot,
-        &path,
-        &q0,
-        &params,
-        &ToolAxisParams::default(),
-        &rule,
-    )
-    .unwrap();
+    let out =
+        regenerate_tool_axis_free(&robot, &path, &q0, &params, &ToolAxisParams::default()).unwrap();
     assert_eq!(out.rotation.outcome, ToolAxisOutcome::FeasibleAsProgrammed);
     assert!(!out.rotation.searched);
     assert!(out.rotation.profile.is_empty());
@@ -186,7 +177,6 @@ fn bad_tool_axis_parameters_name_the_parameter() {
     let robot = torch_robot();
     let params = Params::default();
     let (path, start) = singular_line(&robot, Vector3::z(), 0.01);
-    let rule = params.default_rule();
     let cases: [(ToolAxisParams, &str); 5] = [
         (
             ToolAxisParams {
@@ -225,8 +215,7 @@ fn bad_tool_axis_parameters_name_the_parameter() {
         ),
     ];
     for (axis, name) in cases {
-        let err =
-            regenerate_tool_axis_free(&robot, &path, &start, &params, &axis, &rule).unwrap_err();
+        let err = regenerate_tool_axis_free(&robot, &path, &start, &params, &axis).unwrap_err();
         assert!(
             matches!(err, PathError::InvalidParameter { name: n, .. } if n == name),
             "{err}"
@@ -284,8 +273,7 @@ proptest! {
             grid_step_rad: grid_deg.to_radians(),
             knot_spacing_m: knot_mm * 1e-3,
         };
-        let rule = params.default_rule();
-        let out = regenerate_tool_axis_free(&robot, &path, &start, &params, &axis, &rule).unwrap();
+        let out = regenerate_tool_axis_free(&robot, &path, &start, &params, &axis).unwrap();
         let r = &out.rotation;
         for w in r.profile.windows(2) {
             let ds = w[1].path_length_m - w[0].path_length_m;
@@ -337,8 +325,7 @@ fn a_free_axis_keeps_joint_6_off_its_limit() {
         "{pv:?}"
     );
     let axis = ToolAxisParams::default();
-    let rule = params.default_rule();
-    let out = regenerate_tool_axis_free(&robot, &path, &q0, &params, &axis, &rule).unwrap();
+    let out = regenerate_tool_axis_free(&robot, &path, &q0, &params, &axis).unwrap();
     assert_eq!(out.rotation.outcome, ToolAxisOutcome::Rotated);
     let v = out.chosen.verdict();
     assert!(v.feasible && v.within_max_deviation, "{v:?}");
@@ -387,8 +374,7 @@ fn a_joint_move_then_the_singular_line() {
     waypoints.push(line.waypoints[1].clone());
     let path = Path::new(waypoints);
     let axis = ToolAxisParams::default();
-    let rule = params.default_rule();
-    let out = regenerate_tool_axis_free(&robot, &path, &q_far, &params, &axis, &rule).unwrap();
+    let out = regenerate_tool_axis_free(&robot, &path, &q_far, &params, &axis).unwrap();
     assert_eq!(out.rotation.outcome, ToolAxisOutcome::Rotated);
     assert_eq!(out.rotation.segments.len(), 2);
     assert_eq!(out.chosen.waypoint_samples.len(), 3);

@@ -139,7 +139,6 @@ impl Program {
             start_joints: start,
             ..robocal::CalibrateOptions::default()
         };
-        let rule = options.params.default_rule();
         let input = robocal::ProgramInput {
             program: &self.inner,
             frames: &named,
@@ -154,7 +153,6 @@ impl Program {
                     &pairs,
                     input,
                     &options,
-                    &rule,
                     &robocal::progress::NoProgress,
                 )
             })

@@ -410,7 +410,7 @@ impl Calibration {
     }
 }
 
-/// Calibrates with the default step rule (weighted DLS with the damping of eq 3.17).
+/// Calibrates with the step rule of `options.params` ([`Params::rule`]), without progress.
 ///
 /// # Errors
 /// As [`calibrate_with`].
@@ -420,23 +420,22 @@ pub fn calibrate(
     path: &Path,
     options: &CalibrateOptions,
 ) -> Result<Calibration> {
-    let rule = options.params.default_rule();
-    calibrate_with(cell, pairs, path, options, &rule, &mut |_, _| {})
+    calibrate_with(cell, pairs, path, options, &mut |_, _| {})
 }
 
-/// Calibrates `path` (in the cell's or the options' [`PathFrame`]) in `cell` from the measured `pairs` with the step
-/// rule `rule`; `progress(done, total)` is called while the path is followed.
+/// Calibrates `path` (in the cell's or the options' [`PathFrame`]) in `cell` from the
+/// measured `pairs` with the step rule of `options.params` ([`Params::rule`], damped with its
+/// `w0` and `mu0`); `progress(done, total)` is called while the path is followed.
 ///
 /// # Errors
 /// [`Error::Registration`] for pairs that do not determine the work object,
 /// [`Error::Path`] for bad parameters or start joints, or when no start configuration
 /// reaches the first waypoint.
-pub fn calibrate_with<R: robocal_ik::StepRule + Sync + ?Sized>(
+pub fn calibrate_with(
     cell: &Cell,
     pairs: &PointPairs,
     path: &Path,
     options: &CalibrateOptions,
-    rule: &R,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Calibration> {
     calibrate_inner(cell, pairs, path, options, |base_path, start| {
@@ -446,7 +445,6 @@ pub fn calibrate_with<R: robocal_ik::StepRule + Sync + ?Sized>(
                 base_path,
                 q,
                 &options.params,
-                rule,
                 progress,
             )?)
         };
@@ -455,7 +453,6 @@ pub fn calibrate_with<R: robocal_ik::StepRule + Sync + ?Sized>(
             base_path,
             start,
             &options.params,
-            rule,
             options.allow_branch_change,
             &options.tool_axis_for(cell),
             &mut follow,
@@ -469,12 +466,11 @@ pub fn calibrate_with<R: robocal_ik::StepRule + Sync + ?Sized>(
 ///
 /// # Errors
 /// As [`calibrate_with`].
-pub fn calibrate_with_progress<R: robocal_ik::StepRule + Sync + ?Sized>(
+pub fn calibrate_with_progress(
     cell: &Cell,
     pairs: &PointPairs,
     path: &Path,
     options: &CalibrateOptions,
-    rule: &R,
     progress: &dyn robocal_progress::Progress,
 ) -> Result<Calibration> {
     calibrate_inner(cell, pairs, path, options, |base_path, start| {
@@ -483,7 +479,6 @@ pub fn calibrate_with_progress<R: robocal_ik::StepRule + Sync + ?Sized>(
             base_path,
             start,
             &options.params,
-            rule,
             options.allow_branch_change,
             &options.tool_axis_for(cell),
             progress,
@@ -729,12 +724,11 @@ fn rank(regen: &Regeneration) -> (bool, bool) {
 /// The one check every entry point runs; `follow` follows the path from given start joints
 /// (with the caller's progress reporting), `progress` gets the searches.
 #[allow(clippy::too_many_arguments)]
-fn check_core<R: robocal_ik::StepRule + Sync + ?Sized>(
+fn check_core(
     robot: &Robot,
     path: &Path,
     start: Option<&[f64]>,
     params: &Params,
-    rule: &R,
     allow_branch_change: bool,
     tool_axis: &ToolAxis,
     follow: &mut dyn FnMut(&[f64]) -> Result<Regeneration>,
@@ -745,13 +739,7 @@ fn check_core<R: robocal_ik::StepRule + Sync + ?Sized>(
     }
     let axis_search = |regen: Regeneration| -> Result<ToolAxisSearch> {
         if tool_axis.free {
-            Ok(search_tool_axis(
-                robot,
-                regen,
-                &tool_axis.params,
-                rule,
-                progress,
-            )?)
+            Ok(search_tool_axis(robot, regen, &tool_axis.params, progress)?)
         } else {
             Ok(ToolAxisSearch {
                 rotation: ToolAxisRotation::not_free(path),
@@ -780,7 +768,7 @@ fn check_core<R: robocal_ik::StepRule + Sync + ?Sized>(
         chosen_index,
         candidates,
         searched,
-    } = robocal_pathregen::regenerate_best_branch_with(robot, path, start, params, rule, progress)?;
+    } = robocal_pathregen::regenerate_best_branch_with(robot, path, start, params, progress)?;
     // The chosen regeneration moves into the tool-axis search (no copy: it is replaced below).
     let on_branch = axis_search(chosen)?;
     // The given start's result (rotated or not) stays unless the other branch is better.
@@ -811,18 +799,17 @@ fn check_core<R: robocal_ik::StepRule + Sync + ?Sized>(
 ///
 /// # Errors
 /// [`Error::Path`] from the follower or the branch search.
-pub fn check_path<R: robocal_ik::StepRule + Sync + ?Sized>(
+pub fn check_path(
     robot: &Robot,
     path: &Path,
     start: Option<&[f64]>,
     params: &Params,
-    rule: &R,
     allow_branch_change: bool,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<BranchSearch> {
     let mut follow = |q: &[f64]| -> Result<Regeneration> {
         Ok(robocal_pathregen::follow_path_with(
-            robot, path, q, params, rule, progress,
+            robot, path, q, params, progress,
         )?)
     };
     Ok(check_core(
@@ -830,7 +817,6 @@ pub fn check_path<R: robocal_ik::StepRule + Sync + ?Sized>(
         path,
         start,
         params,
-        rule,
         allow_branch_change,
         &ToolAxis::default(),
         &mut follow,
@@ -841,12 +827,11 @@ pub fn check_path<R: robocal_ik::StepRule + Sync + ?Sized>(
 
 /// Follows `path` from `start` with the progress of the step "following path" (samples,
 /// advanced after every segment) reported to `progress`.
-fn follow_reporting<R: robocal_ik::StepRule + ?Sized>(
+fn follow_reporting(
     robot: &Robot,
     path: &Path,
     q: &[f64],
     params: &Params,
-    rule: &R,
     progress: &dyn robocal_progress::Progress,
 ) -> Result<Regeneration> {
     let mut reported = 0usize;
@@ -859,7 +844,7 @@ fn follow_reporting<R: robocal_ik::StepRule + ?Sized>(
         progress.advance(done.saturating_sub(reported) as u64);
         reported = reported.max(done);
     };
-    let regen = robocal_pathregen::follow_path_with(robot, path, q, params, rule, &mut on_segment);
+    let regen = robocal_pathregen::follow_path_with(robot, path, q, params, &mut on_segment);
     progress.finish();
     Ok(regen?)
 }
@@ -871,12 +856,11 @@ fn follow_reporting<R: robocal_ik::StepRule + ?Sized>(
 ///
 /// # Errors
 /// As [`check_path`].
-pub fn check_path_with_progress<R: robocal_ik::StepRule + Sync + ?Sized>(
+pub fn check_path_with_progress(
     robot: &Robot,
     path: &Path,
     start: Option<&[f64]>,
     params: &Params,
-    rule: &R,
     allow_branch_change: bool,
     progress: &dyn robocal_progress::Progress,
 ) -> Result<BranchSearch> {
@@ -885,7 +869,6 @@ pub fn check_path_with_progress<R: robocal_ik::StepRule + Sync + ?Sized>(
         path,
         start,
         params,
-        rule,
         allow_branch_change,
         &ToolAxis::default(),
         progress,
@@ -906,23 +889,21 @@ pub fn check_path_with_progress<R: robocal_ik::StepRule + Sync + ?Sized>(
 /// # Errors
 /// As [`check_path`]; [`Error::Path`] for bad tool-axis parameters.
 #[allow(clippy::too_many_arguments)]
-pub fn check_path_tool_axis<R: robocal_ik::StepRule + Sync + ?Sized>(
+pub fn check_path_tool_axis(
     robot: &Robot,
     path: &Path,
     start: Option<&[f64]>,
     params: &Params,
-    rule: &R,
     allow_branch_change: bool,
     tool_axis: &ToolAxis,
     progress: &dyn robocal_progress::Progress,
 ) -> Result<PathCheck> {
-    let mut follow = |q: &[f64]| follow_reporting(robot, path, q, params, rule, progress);
+    let mut follow = |q: &[f64]| follow_reporting(robot, path, q, params, progress);
     check_core(
         robot,
         path,
         start,
         params,
-        rule,
         allow_branch_change,
         tool_axis,
         &mut follow,

@@ -287,14 +287,13 @@ impl ProgramCheck {
     }
 }
 
-/// How a program is checked: the step rule, its parameters and the start.
-pub struct CheckSetup<'a, R: robocal_ik::StepRule + Sync + ?Sized> {
+/// How a program is checked: the parameters (with the step rule, [`Params::rule`]) and the
+/// start.
+pub struct CheckSetup<'a> {
     /// The robot, tool applied.
     pub robot: &'a Robot,
     /// Check and regeneration parameters.
     pub params: &'a Params,
-    /// The step rule (built from `params`: [`Params::default_rule`]).
-    pub rule: &'a R,
     /// Where the robot is when the program starts (SI), if known.
     pub start: Option<&'a [f64]>,
     /// Allow another IK branch at the start (see [`crate::check_path`]).
@@ -308,9 +307,9 @@ pub struct CheckSetup<'a, R: robocal_ik::StepRule + Sync + ?Sized> {
 ///
 /// # Errors
 /// As [`check_path_tool_axis`].
-pub fn check_program<R: robocal_ik::StepRule + Sync + ?Sized>(
+pub fn check_program(
     path: &ProgramPath,
-    setup: &CheckSetup<'_, R>,
+    setup: &CheckSetup<'_>,
     progress: &dyn robocal_progress::Progress,
 ) -> Result<ProgramCheck> {
     let check = check_path_tool_axis(
@@ -318,7 +317,6 @@ pub fn check_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         &path.path,
         setup.start,
         setup.params,
-        setup.rule,
         setup.allow_branch_change,
         &setup.tool_axis,
         progress,
@@ -649,12 +647,11 @@ fn rigid(m: &nalgebra::Matrix4<f64>) -> Option<Isometry3<f64>> {
 /// (frame mode, a named target used with two different turns);
 /// [`Error::RegeneratedNotWritable`] likewise for regenerated poses; [`Error::Cell`] for a correction that is not rigid (an affine or similarity
 /// fit cannot be written into a program).
-pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
+pub fn calibrate_program(
     cell: &Cell,
     pairs: &PointPairs,
     input: ProgramInput<'_>,
     options: &CalibrateOptions,
-    rule: &R,
     progress: &dyn robocal_progress::Progress,
 ) -> Result<ProgramCalibration> {
     let program = input.program;
@@ -669,7 +666,7 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         unmoved_waypoints: unmoved_waypoints(program, &cad_path, input.correction)?,
         ..options.clone()
     };
-    let mut cal = calibrate_with_progress(cell, pairs, &object_path, &options, rule, progress)?;
+    let mut cal = calibrate_with_progress(cell, pairs, &object_path, &options, progress)?;
     let c = rigid_correction(program, &cal)?;
     let ends = cad_path.end_waypoints();
     let turned = cal.tool_axis.rotated();
@@ -696,7 +693,6 @@ pub fn calibrate_program<R: robocal_ik::StepRule + Sync + ?Sized>(
         program,
         &frames,
         &options,
-        rule,
         start,
         &cal.report,
         progress,
@@ -865,13 +861,12 @@ fn moved(path: &ProgramPath, correction_m: &[f64], ends: &[usize]) -> Moved {
 
 /// Reads the corrected files back with the program's dialect and checks them as written.
 #[allow(clippy::too_many_arguments)]
-fn check_written<R: robocal_ik::StepRule + Sync + ?Sized>(
+fn check_written(
     cell: &Cell,
     corrected: &Corrected,
     program: &Program,
     frames: &HashMap<String, Isometry3<f64>>,
     options: &CalibrateOptions,
-    rule: &R,
     start: Option<&[f64]>,
     first: &Report,
     progress: &dyn robocal_progress::Progress,
@@ -886,7 +881,6 @@ fn check_written<R: robocal_ik::StepRule + Sync + ?Sized>(
     let setup = CheckSetup {
         robot: &cell.robot,
         params: &options.params,
-        rule,
         start,
         allow_branch_change: options.allow_branch_change,
         // The turn, if any, is in the written targets now: the program is checked as written.

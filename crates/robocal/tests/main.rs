@@ -3,6 +3,7 @@
 //! binary per file did both for every file. A new test file gets a `mod` line here (the tidy
 //! test checks that none is left out).
 
+mod params;
 mod program;
 mod tiplink;
 mod tool_axis;

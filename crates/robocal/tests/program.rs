@@ -233,7 +233,6 @@ fn calibrating_a_program_writes_the_program_it_checked_and_checks_it_again() {
     let mut cell = Cell::new(robot, base_from_virtual);
     cell.start_joints = Some(home.clone());
     let options = CalibrateOptions::default();
-    let rule = options.params.default_rule();
     let frames = HashMap::new();
     let correction = robocal::programs::CorrectionOptions::default();
     let input = ProgramInput {
@@ -248,7 +247,6 @@ fn calibrating_a_program_writes_the_program_it_checked_and_checks_it_again() {
         &pairs,
         input,
         &options,
-        &rule,
         &robocal_progress::NoProgress,
     )
     .unwrap();
@@ -306,7 +304,6 @@ fn calibrating_a_program_writes_the_program_it_checked_and_checks_it_again() {
         &pairs,
         input,
         &options,
-        &rule,
         &robocal_progress::NoProgress,
     )
     .unwrap_err();
@@ -357,7 +354,6 @@ fn a_regenerated_calibration_writes_the_poses_it_reached_and_the_written_program
         pairs.lines.push(i + 2);
     }
     let options = CalibrateOptions::default();
-    let rule = options.params.default_rule();
     let frames = HashMap::new();
     let correction = robocal::programs::CorrectionOptions::default();
     let input = ProgramInput {
@@ -375,7 +371,6 @@ fn a_regenerated_calibration_writes_the_poses_it_reached_and_the_written_program
             &pairs,
             input,
             &options,
-            &rule,
             &robocal_progress::NoProgress,
         )
     };
@@ -566,7 +561,6 @@ fn a_rapid_programs_path_follows_the_calls_of_main_and_its_listing_stays_in_file
     let mut cell = Cell::new(robot, base_from_virtual);
     cell.start_joints = Some(home);
     let options = CalibrateOptions::default();
-    let rule = options.params.default_rule();
     let correction = robocal::programs::CorrectionOptions::default();
     let input = ProgramInput {
         program: &program,
@@ -580,7 +574,6 @@ fn a_rapid_programs_path_follows_the_calls_of_main_and_its_listing_stays_in_file
         &pairs,
         input,
         &options,
-        &rule,
         &robocal_progress::NoProgress,
     )
     .unwrap();

@@ -87,23 +87,12 @@ fn check_path_is_the_not_free_check() {
     let robot = builtin("indy7").unwrap().with_tool(torch()).unwrap();
     let (path, start) = line(&robot);
     let params = Params::default();
-    let rule = params.default_rule();
-    let plain = check_path(
-        &robot,
-        &path,
-        Some(&start),
-        &params,
-        &rule,
-        false,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let plain = check_path(&robot, &path, Some(&start), &params, false, &mut |_, _| {}).unwrap();
     let not_free = check_path_tool_axis(
         &robot,
         &path,
         Some(&start),
         &params,
-        &rule,
         false,
         &ToolAxis::default(),
         &robocal::progress::NoProgress,

@@ -160,7 +160,6 @@ struct Run<'a> {
     pairs: PointPairs,
     pairs_file: PathBuf,
     options: CalibrateOptions,
-    rule: Box<dyn robocal_ik::StepRule + Send + Sync>,
     units: Units,
     /// Not --quiet, not --json: the summary goes to stdout.
     talk: bool,
@@ -209,7 +208,6 @@ pub(crate) fn run(args: Args) -> Result<ExitCode> {
         },
         ..CalibrateOptions::default()
     };
-    let rule = args.check.rule(&params)?;
     let subject = loaded.subject.clone();
     // The tool first (its warnings are the calibration's, printed with the others).
     if let Some(tool) = &loaded.cell.tool_calibration
@@ -224,7 +222,6 @@ pub(crate) fn run(args: Args) -> Result<ExitCode> {
         pairs,
         pairs_file,
         options,
-        rule,
         units: args.check.units()?,
         talk: !args.check.quiet && !args.json,
     };
@@ -338,20 +335,13 @@ impl Run<'_> {
             }
         }
         let bars = TerminalProgress::new(self.args.check.quiet || self.args.json);
-        let cal = calibrate_with_progress(
-            cell,
-            &self.pairs,
-            &object_path,
-            &self.options,
-            &self.rule,
-            &bars,
-        )
-        .with_context(|| {
-            format!(
-                "calibrating with the pairs of {}",
-                self.pairs_file.display()
-            )
-        })?;
+        let cal = calibrate_with_progress(cell, &self.pairs, &object_path, &self.options, &bars)
+            .with_context(|| {
+                format!(
+                    "calibrating with the pairs of {}",
+                    self.pairs_file.display()
+                )
+            })?;
         self.registration_line(&cal)?;
         let cad = object_path.transformed(&to_base);
         let human = self.human(&cal, &cad, None);
@@ -404,7 +394,7 @@ impl Run<'_> {
             let cad = program_positions(&program, &frames, &cell.robot);
             warn_beyond_reach(&cell.robot, cad, &file.display().to_string());
         }
-        let result = calibrate_program(cell, &self.pairs, input, &self.options, &self.rule, &bars)
+        let result = calibrate_program(cell, &self.pairs, input, &self.options, &bars)
             .with_context(|| format!("calibrating {}", file.display()))?;
         let cal = &result.calibration;
         if !self.args.check.quiet {

@@ -13,7 +13,7 @@ use anyhow::{Result, bail};
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use robocal::PathCheck;
 use robocal::programs::Mode;
-use robocal_ik::{ErrorMeasure, StepRule, StepRuleKind};
+use robocal_ik::{ErrorMeasure, StepRuleKind};
 use robocal_io::{CsvOptions, Report, outputs, parse_path_csv, read_text};
 use robocal_kinematics::{
     Robot,
@@ -150,8 +150,9 @@ impl CheckOptions {
     pub(crate) fn params(&self, cell_w0: Option<f64>, robot: &Robot) -> Result<Params> {
         let given = self.w0.or(cell_w0);
         let w0 = given.unwrap_or(Params::default().w0);
+        // W0 is checked with the others by `Params::validate`, once, whichever source it came
+        // from (the flag or the cell).
         for (flag, value) in [
-            ("--w0", w0),
             ("--mu0", self.mu0),
             ("--gain", self.gain),
             ("--position-tolerance-mm", self.position_tolerance_mm),
@@ -176,6 +177,7 @@ impl CheckOptions {
             bail!("--max-iterations must be at least 1, got 0");
         }
         let p = Params {
+            rule: self.rule,
             w0,
             mu0: self.mu0,
             gain: self.gain,
@@ -232,11 +234,6 @@ impl CheckOptions {
         })
     }
 
-    /// The step rule.
-    pub(crate) fn rule(&self, params: &Params) -> Result<Box<dyn StepRule + Send + Sync>> {
-        Ok(self.rule.rule_with_manipulability(params.w0, params.mu0))
-    }
-
     /// Units of the path file.
     pub(crate) fn units(&self) -> Result<Units> {
         Ok(Units {
@@ -291,7 +288,6 @@ pub(crate) fn run_check(
     params: &Params,
     cell_tool_axis_free: bool,
 ) -> Result<PathCheck> {
-    let rule = opts.rule(params)?;
     let tool_axis = opts.tool_axis(cell_tool_axis_free)?;
     if !opts.quiet {
         warn_beyond_reach(
@@ -308,7 +304,6 @@ pub(crate) fn run_check(
         path,
         start,
         params,
-        &rule,
         opts.allow_branch_change,
         &tool_axis,
         &bars,
@@ -514,7 +509,6 @@ fn run_program(
     let start = corrected_or_commanded(&mut path, &robot, args.transform.as_deref(), start)?;
     let source = file.display().to_string();
     let params = args.check.params(cell_w0, &robot)?;
-    let rule = args.check.rule(&params)?;
     let tool_axis = args.check.tool_axis(cell_free)?;
     if !args.check.quiet {
         warn_beyond_reach(
@@ -530,7 +524,6 @@ fn run_program(
     let setup = robocal::program::CheckSetup {
         robot: &robot,
         params: &params,
-        rule: &rule,
         start: start.as_deref(),
         allow_branch_change: args.check.allow_branch_change,
         tool_axis,

@@ -68,7 +68,7 @@
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
-use robocal_ik::{IterativeSolver, LevenbergMarquardt, StepRule};
+use robocal_ik::{IterativeSolver, LevenbergMarquardt};
 use robocal_kinematics::Robot;
 use robocal_progress::{NoProgress, Progress};
 
@@ -430,17 +430,16 @@ fn rank(regen: &Regeneration) -> (bool, bool, i64) {
 /// # Errors
 /// As [`crate::follow_path_with`]; [`PathError::InvalidParameter`] for bad `axis`
 /// parameters (checked before anything is followed).
-pub fn regenerate_tool_axis_free<R: StepRule + Sync + ?Sized>(
+pub fn regenerate_tool_axis_free(
     robot: &Robot,
     path: &Path,
     start: &[f64],
     params: &Params,
     axis: &ToolAxisParams,
-    rule: &R,
 ) -> Result<ToolAxisSearch> {
     axis.validate()?;
-    let programmed = follow_path_with(robot, path, start, params, rule, &mut |_, _| {})?;
-    search_tool_axis(robot, programmed, axis, rule, &NoProgress)
+    let programmed = follow_path_with(robot, path, start, params, &mut |_, _| {})?;
+    search_tool_axis(robot, programmed, axis, &NoProgress)
 }
 
 /// The decision of [`regenerate_tool_axis_free`] for a path already followed as programmed
@@ -449,11 +448,10 @@ pub fn regenerate_tool_axis_free<R: StepRule + Sync + ?Sized>(
 ///
 /// # Errors
 /// As [`regenerate_tool_axis_free`].
-pub fn search_tool_axis<R: StepRule + Sync + ?Sized>(
+pub fn search_tool_axis(
     robot: &Robot,
     mut programmed: Regeneration,
     axis: &ToolAxisParams,
-    rule: &R,
     progress: &dyn Progress,
 ) -> Result<ToolAxisSearch> {
     axis.validate()?;
@@ -504,7 +502,7 @@ pub fn search_tool_axis<R: StepRule + Sync + ?Sized>(
             return Ok(as_programmed.keep(programmed, rotation));
         }
     };
-    let followed = follow_path_with(robot, &dense.path, &start, &params, rule, &mut |_, _| {})?;
+    let followed = follow_path_with(robot, &dense.path, &start, &params, &mut |_, _| {})?;
     let mut rotated = remap(followed, &dense, &path);
     let rotated_plan = rotation_from_plan(&rotated);
     measure_tool_axis_free(&mut rotated);

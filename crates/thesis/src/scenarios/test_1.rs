@@ -50,8 +50,7 @@ pub(crate) fn regeneration(
             })
             .collect(),
     );
-    let rule = params.default_rule();
-    let search = regenerate_best_branch(&robot, &path, None, &params, &rule)?;
+    let search = regenerate_best_branch(&robot, &path, None, &params)?;
     let regen = &search.chosen;
     let verdict = regen.verdict();
     let mut rows = Vec::new();
