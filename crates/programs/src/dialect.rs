@@ -98,6 +98,83 @@ pub fn all_dialects() -> Vec<&'static dyn Dialect> {
     ]
 }
 
+/// A dialect as a value: a copyable handle on one of [`all_dialects`], what
+/// [`Program::dialect`], `program show --json`'s `dialect`, [`load_program`]'s forced dialect
+/// and [`crate::export`]'s target are. It dereferences to the [`Dialect`], compares and prints
+/// by [`Dialect::name`], and parses from a name or alias ([`dialect_by_name`]). There is no
+/// enum of dialects: a new one is its module and its line in [`all_dialects`].
+#[derive(Clone, Copy)]
+pub struct DialectRef(&'static dyn Dialect);
+
+impl DialectRef {
+    /// The handle on `dialect`.
+    pub const fn new(dialect: &'static dyn Dialect) -> DialectRef {
+        DialectRef(dialect)
+    }
+
+    /// The dialect's name ([`Dialect::name`]): `urscript`, `krl`, ...
+    pub fn name(self) -> &'static str {
+        self.0.name()
+    }
+
+    /// The dialect itself.
+    pub fn get(self) -> &'static dyn Dialect {
+        self.0
+    }
+
+    /// Every dialect ([`all_dialects`]), as handles.
+    pub fn all() -> Vec<DialectRef> {
+        all_dialects().into_iter().map(DialectRef).collect()
+    }
+}
+
+impl std::ops::Deref for DialectRef {
+    type Target = dyn Dialect;
+    fn deref(&self) -> &(dyn Dialect + 'static) {
+        self.0
+    }
+}
+
+impl PartialEq for DialectRef {
+    fn eq(&self, other: &DialectRef) -> bool {
+        self.name() == other.name()
+    }
+}
+
+impl Eq for DialectRef {}
+
+/// A dialect equals its name (`program.dialect == "krl"`); aliases are not names.
+impl PartialEq<&str> for DialectRef {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
+impl std::fmt::Debug for DialectRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "DialectRef({})", self.name())
+    }
+}
+
+impl std::fmt::Display for DialectRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for DialectRef {
+    type Err = ProgramError;
+    fn from_str(name: &str) -> Result<DialectRef> {
+        dialect_by_name(name)
+    }
+}
+
+impl serde::Serialize for DialectRef {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 /// A pose in one controller's notation.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Notation {
@@ -129,9 +206,9 @@ pub fn notations(pose: &Isometry3<f64>) -> Vec<Notation> {
 ///
 /// # Errors
 /// [`ProgramError::UnknownDialect`] listing the known names.
-pub fn dialect_by_name(name: &str) -> Result<&'static dyn Dialect> {
+pub fn dialect_by_name(name: &str) -> Result<DialectRef> {
     let n = name.trim().to_ascii_lowercase();
-    all_dialects()
+    DialectRef::all()
         .into_iter()
         .find(|d| d.name() == n || d.aliases().contains(&n.as_str()))
         .ok_or_else(|| ProgramError::UnknownDialect {
@@ -156,15 +233,15 @@ pub fn known_names() -> String {
 /// [`ProgramError::UnknownDialect`] when nothing matches.
 pub fn select_dialect(
     path: &Path,
-    forced: Option<&str>,
+    forced: Option<DialectRef>,
     content: Option<&[u8]>,
-) -> Result<&'static dyn Dialect> {
-    if let Some(name) = forced {
-        return dialect_by_name(name);
+) -> Result<DialectRef> {
+    if let Some(dialect) = forced {
+        return Ok(dialect);
     }
     if let Some(ext) = path.extension().and_then(|e| e.to_str()) {
         let ext = ext.to_ascii_lowercase();
-        if let Some(d) = all_dialects()
+        if let Some(d) = DialectRef::all()
             .into_iter()
             .find(|d| d.extensions().contains(&ext.as_str()))
         {
@@ -172,7 +249,7 @@ pub fn select_dialect(
         }
     }
     if let Some(text) = content
-        && let Some(d) = all_dialects().into_iter().find(|d| d.detect(text))
+        && let Some(d) = DialectRef::all().into_iter().find(|d| d.detect(text))
     {
         return Ok(d);
     }
@@ -219,7 +296,7 @@ pub fn read_file(path: &Path) -> Result<SourceFile> {
 /// # Errors
 /// As [`select_dialect`], [`Dialect::load`], [`crate::limits::check_files`] and
 /// [`Dialect::parse`].
-pub fn load_program(path: &Path, forced: Option<&str>) -> Result<Program> {
+pub fn load_program(path: &Path, forced: Option<DialectRef>) -> Result<Program> {
     let dialect = match select_dialect(path, forced, None) {
         Ok(d) => d,
         Err(e) => {

@@ -36,25 +36,19 @@ pub struct Export {
     pub not_carried_over: String,
 }
 
-/// The exporter of the dialect called `target` (any name or alias of
-/// [`crate::dialect_by_name`]): [`crate::Dialect::export`].
+/// The export of `motions` and `tool` into the language of `target`:
+/// [`crate::Dialect::export`].
 ///
 /// # Errors
-/// [`ProgramError::InvalidInput`] naming `--to` for an unknown target; the exporter's errors.
+/// The exporter's errors ([`ProgramError::InvalidInput`] naming `--to` for a dialect without
+/// an exporter).
 pub fn export(
-    target: &str,
+    target: crate::DialectRef,
     motions: &[PathMotion],
     tool: Option<&Isometry3<f64>>,
     source: &str,
 ) -> Result<Export> {
-    let dialect = crate::dialect_by_name(target).map_err(|_| ProgramError::InvalidInput {
-        field: "--to".into(),
-        reason: format!(
-            "unknown target '{target}' (known: {}, csv)",
-            crate::dialect::known_names()
-        ),
-    })?;
-    dialect.export(motions, tool, source)
+    target.export(motions, tool, source)
 }
 
 /// The comment lines at the top of every export (`comment` is the language's comment mark).

@@ -23,8 +23,8 @@ pub use correct::{
     correct_to_poses, correct_with_reached, motions_in_scope, registered_work_object,
 };
 pub use dialect::{
-    Dialect, Notation, all_dialects, dialect_by_name, load_program, notations, parse_program,
-    select_dialect,
+    Dialect, DialectRef, Notation, all_dialects, dialect_by_name, load_program, notations,
+    parse_program, select_dialect,
 };
 pub use error::{Location, PoseMismatch, ProgramError, Result};
 pub use export::{Export, export};

@@ -572,8 +572,8 @@ pub struct NotUnderstood {
 /// A parsed program.
 #[derive(Debug, Clone)]
 pub struct Program {
-    /// The dialect's name (`urscript`, `krl`, `rapid`, `fanuc-ls`).
-    pub dialect: &'static str,
+    /// The dialect it was read with (prints as its name: `urscript`, `krl`, ...).
+    pub dialect: crate::dialect::DialectRef,
     /// The files, main file first, with their original bytes.
     pub files: Vec<SourceFile>,
     /// Motion instructions in program order.
@@ -588,7 +588,7 @@ pub struct Program {
 
 impl Program {
     /// An empty program of `dialect` over `files`.
-    pub fn new(dialect: &'static str, files: Vec<SourceFile>) -> Program {
+    pub fn new(dialect: crate::dialect::DialectRef, files: Vec<SourceFile>) -> Program {
         Program {
             dialect,
             files,

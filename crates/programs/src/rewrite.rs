@@ -326,7 +326,7 @@ mod tests {
         let s1 = f.span(0, 2, 5);
         let s3 = f.span(0, 30, 34);
         assert_eq!(&text[30..34], b"3.25");
-        let p = Program::new("krl", vec![f]);
+        let p = Program::new(crate::dialect_by_name("krl").unwrap(), vec![f]);
         assert_eq!(apply_edits(&p, &[], &[]).unwrap()[0], text);
         let field = NumberField {
             span: s1,
@@ -379,7 +379,7 @@ mod tests {
     fn conflicting_edits_are_refused_with_the_place() {
         let f = SourceFile::new("p.script", b"x = 1.0\n".to_vec());
         let s = f.span(0, 4, 7);
-        let p = Program::new("urscript", vec![f]);
+        let p = Program::new(crate::dialect_by_name("urscript").unwrap(), vec![f]);
         let a = NumberEdit {
             span: s,
             value: 2.0,

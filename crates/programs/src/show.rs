@@ -81,8 +81,8 @@ pub struct NotUnderstoodJson {
 /// The whole `program show --json` document.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ProgramJson {
-    /// Dialect name.
-    pub dialect: &'static str,
+    /// The dialect (serialised as its name).
+    pub dialect: crate::dialect::DialectRef,
     /// File names, main file first.
     pub files: Vec<String>,
     /// Motions in program order.

@@ -23,7 +23,7 @@ use std::collections::HashMap;
 use nalgebra::Isometry3;
 use robocal_kinematics::pose::{AngleUnit, LengthUnit, PoseConvention, vector_from_pose};
 
-use crate::dialect::Dialect;
+use crate::dialect::{Dialect, DialectRef};
 use crate::error::{ProgramError, Result};
 use crate::lex::Cursor;
 use crate::model::{
@@ -884,7 +884,7 @@ impl Dialect for UrScript {
     fn parse(&self, files: Vec<SourceFile>) -> Result<Program> {
         let mut p = Parser {
             files: &files,
-            program: Program::new("urscript", Vec::new()),
+            program: Program::new(DialectRef::new(&UrScript), Vec::new()),
             vars: HashMap::new(),
             tool: None,
             reference: None,

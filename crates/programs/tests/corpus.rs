@@ -521,7 +521,7 @@ fn check_program(e: &Entry, dialect: &dyn Dialect, problems: &mut Vec<String>) -
         ));
     }
 
-    let robot = robot_for(p.dialect);
+    let robot = robot_for(p.dialect.name());
     let frames = undeclared_frames(&p);
     let input = |c| CorrectionInput {
         correction: c,
@@ -756,7 +756,7 @@ fn every_program_of_the_corpus() {
             }
             Err(err) => panic!("{}: {err}", e.path()),
         };
-        let Some(s) = check_program(e, dialect, &mut problems) else {
+        let Some(s) = check_program(e, dialect.get(), &mut problems) else {
             lines.push(format!("{:<72} refused", e.path()));
             continue;
         };

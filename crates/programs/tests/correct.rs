@@ -75,7 +75,7 @@ fn reparse(p: &Program, out: &robocal_programs::Corrected) -> Program {
         .zip(&out.files)
         .map(|(f, o)| SourceFile::new(f.name.clone(), o.bytes.clone()))
         .collect();
-    parse_program(p.dialect, files).unwrap()
+    parse_program(p.dialect.name(), files).unwrap()
 }
 
 fn printed(t: &Target) -> Vec<f64> {

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use robocal_programs::{
-    PathMotion, SourceFile, Target, base_path, export, load_program, parse_program,
+    DialectRef, PathMotion, SourceFile, Target, all_dialects, base_path, dialect_by_name, export,
+    load_program, parse_program,
 };
 
 fn fixture(name: &str) -> PathBuf {
@@ -83,7 +84,12 @@ fn export_then_parse_gives_the_same_motions() {
             ("fanuc-ls", "x.ls"),
         ] {
             let what = format!("{name} -> {target}");
-            let e = match export(target, &exportable, tool.as_ref(), name) {
+            let e = match export(
+                dialect_by_name(target).unwrap(),
+                &exportable,
+                tool.as_ref(),
+                name,
+            ) {
                 Ok(e) => e,
                 Err(e) => {
                     let linear_joint = exportable.iter().any(|m| {
@@ -120,12 +126,15 @@ fn export_then_parse_gives_the_same_motions() {
 }
 
 #[test]
-fn an_unknown_export_target_names_the_flag() {
-    let e = export("cobol", &[], None, "x").unwrap_err();
-    assert!(
-        e.to_string().starts_with("--to: unknown target 'cobol'"),
-        "{e}"
-    );
+fn an_unknown_export_target_is_refused_with_the_known_names() {
+    // The target is a dialect value: an unknown name is refused where it is parsed.
+    let e = "cobol".parse::<DialectRef>().unwrap_err();
+    assert!(e.to_string().contains("unknown dialect 'cobol'"), "{e}");
+    for d in all_dialects() {
+        assert!(e.to_string().contains(d.name()), "{e}");
+    }
+    // An alias parses to its dialect, any case.
+    assert_eq!("KUKA".parse::<DialectRef>().unwrap(), "krl");
 }
 
 /// With a robot whose controller convention differs from its model (the KR 6 R900), a KRL
@@ -149,7 +158,13 @@ fn joint_targets_keep_the_controllers_values_through_a_robot_with_a_convention()
         .collect();
     let want = robot.base().inverse() * robot.fk(&model).unwrap();
     assert!(close(&first.pose, &Some(want)));
-    let e = export("krl", &motions, None, "weld_seam.src").unwrap();
+    let e = export(
+        dialect_by_name("krl").unwrap(),
+        &motions,
+        None,
+        "weld_seam.src",
+    )
+    .unwrap();
     assert!(
         e.text
             .contains("PTP {AXIS: A1 0.000000000, A2 -90.000000000, A3 90.000000000"),

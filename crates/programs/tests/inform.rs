@@ -373,7 +373,13 @@ fn the_export_writes_a_job_that_reads_back_as_the_same_motions() {
     let motions: Vec<_> = motions.into_iter().filter(|m| m.joints.is_none()).collect();
     assert_eq!(motions.len(), 4);
     let tool = Isometry3::translation(0.0, 0.0, 0.2);
-    let e = export("yaskawa", &motions, Some(&tool), "robodk_path.ls").unwrap();
+    let e = export(
+        dialect_by_name("yaskawa").unwrap(),
+        &motions,
+        Some(&tool),
+        "robodk_path.ls",
+    )
+    .unwrap();
     assert!(e.text.starts_with("/JOB\n//NAME ROBOCAL\n"), "{}", e.text);
     assert!(e.text.contains("'not carried over: speeds"), "{}", e.text);
     assert!(
@@ -419,9 +425,14 @@ fn the_export_writes_a_job_that_reads_back_as_the_same_motions() {
     assert_eq!(k, back.len());
     // A joint target cannot be exported (INFORM states joints in pulses).
     let (jm, _) = base_path(&p, &frames, None).unwrap();
-    let err = export("inform", &jm, None, "robodk_path.ls")
-        .unwrap_err()
-        .to_string();
+    let err = export(
+        dialect_by_name("inform").unwrap(),
+        &jm,
+        None,
+        "robodk_path.ls",
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("robodk_path.ls:24"), "{err}");
     assert!(err.contains("encoder pulses"), "{err}");
 }

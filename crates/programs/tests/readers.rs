@@ -67,7 +67,7 @@ fn reparse(p: &Program, out: &Corrected) -> Program {
         .zip(&out.files)
         .map(|(f, o)| SourceFile::new(f.name.clone(), o.bytes.clone()))
         .collect();
-    parse_program(p.dialect, files).unwrap()
+    parse_program(p.dialect.name(), files).unwrap()
 }
 
 fn printed(t: &Target) -> Vec<f64> {

@@ -30,7 +30,7 @@ impl Program {
     /// The dialect name (`urscript`, `krl`, `rapid`, `fanuc`).
     #[getter]
     fn dialect(&self) -> &'static str {
-        self.inner.dialect
+        self.inner.dialect.name()
     }
 
     /// The source file names, in the program's order.
@@ -186,7 +186,7 @@ impl Program {
     fn __repr__(&self) -> String {
         format!(
             "Program(dialect={:?}, files={:?}, motions={})",
-            self.inner.dialect,
+            self.inner.dialect.name(),
             self.files(),
             self.inner.motions.len()
         )
@@ -294,6 +294,12 @@ fn json_dict<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<
 #[pyfunction]
 #[pyo3(signature = (path, dialect=None))]
 pub fn load_program(path: std::path::PathBuf, dialect: Option<&str>) -> PyResult<Program> {
+    // The name is turned into the dialect here, once, with the library's error (which lists
+    // the known names).
+    let dialect = dialect
+        .map(str::parse::<robocal_programs::DialectRef>)
+        .transpose()
+        .map_err(error)?;
     let inner = robocal_programs::load_program(&path, dialect).map_err(error)?;
     Ok(Program { inner })
 }

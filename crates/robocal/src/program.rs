@@ -876,7 +876,7 @@ fn check_written(
         .iter()
         .map(|f| SourceFile::new(f.file_name.clone(), f.bytes.clone()))
         .collect();
-    let written = parse_program(program.dialect, files)?;
+    let written = parse_program(program.dialect.name(), files)?;
     let path = ProgramPath::new(&written, frames, Some(&cell.robot))?;
     let setup = CheckSetup {
         robot: &cell.robot,

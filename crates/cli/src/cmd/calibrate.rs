@@ -521,7 +521,7 @@ impl Run<'_> {
         let cal = &result.calibration;
         out!("{}", super::program::verdict_summary(&result.corrected))?;
         out!("{}", robocal::program::line_table(&result.lines))?;
-        let dialect = robocal::programs::dialect_by_name(program.dialect)?;
+        let dialect = program.dialect;
         let c = super::program::rigid_of(&cal.base_correction)?;
         outln!(
             "correction C in {} notation: {}",

@@ -364,8 +364,8 @@ pub(crate) struct Args {
     pub program: Option<PathBuf>,
     /// Dialect of --program (urscript, krl, rapid, fanuc-ls, inform); default: from the
     /// extension.
-    #[arg(long, requires = "program")]
-    pub dialect: Option<String>,
+    #[arg(long, requires = "program", value_parser = super::program::dialect_parser(), ignore_case = true)]
+    pub dialect: Option<robocal::programs::DialectRef>,
     /// With --program: check the corrected program, every base-frame pose moved by this
     /// correction C (real = C * virtual, `{"matrix": [[4x4]]}`, metres).
     #[arg(long, requires = "program")]
@@ -481,7 +481,7 @@ fn run_program(
     use super::program::{ProgramArg, RobotArg};
     let program = ProgramArg {
         program: file.to_path_buf(),
-        dialect: args.dialect.clone(),
+        dialect: args.dialect,
     }
     .load()?;
     let robot_arg = RobotArg {

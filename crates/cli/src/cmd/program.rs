@@ -23,9 +23,9 @@ use robocal_kinematics::{
     pose::xyzrpy_from_pose,
 };
 use robocal_programs::{
-    Corrected, CorrectionInput, CorrectionOptions, GivenPose, Mode, PathMotion, Program,
-    ProgramJson, Scope, Target, Verdict, base_path, check_given_poses, correct, correct_motions,
-    dialect_by_name, load_program, to_csv,
+    Corrected, CorrectionInput, CorrectionOptions, DialectRef, GivenPose, Mode, PathMotion,
+    Program, ProgramJson, Scope, Target, Verdict, base_path, check_given_poses, correct,
+    correct_motions, dialect_by_name, load_program, to_csv,
 };
 
 use crate::common::{ChainArgs, ToolArg, check_out, load_robot};
@@ -51,9 +51,9 @@ enum ProgramCommand {
     Convert(ConvertArgs),
 }
 
-/// `--dialect` (and with `csv`, `--to`): a dialect's name or one of its aliases, checked by
-/// clap against the registry, which lists them in the error and in `--help`.
-fn dialect_parser(with_csv: bool) -> clap::builder::PossibleValuesParser {
+/// The names `--dialect` (and with `csv`, `--to`) accept: every dialect's name with its
+/// aliases, from the registry, so clap lists them in the error and in `--help`.
+fn dialect_names(with_csv: bool) -> clap::builder::PossibleValuesParser {
     let mut names: Vec<clap::builder::PossibleValue> = Vec::new();
     if with_csv {
         names.push(clap::builder::PossibleValue::new("csv"));
@@ -65,6 +65,33 @@ fn dialect_parser(with_csv: bool) -> clap::builder::PossibleValuesParser {
     clap::builder::PossibleValuesParser::new(names)
 }
 
+/// `--dialect`: a dialect's name or one of its aliases, parsed to the dialect.
+pub(crate) fn dialect_parser() -> impl clap::builder::TypedValueParser<Value = DialectRef> {
+    use clap::builder::TypedValueParser as _;
+    dialect_names(false).try_map(|name| name.parse::<DialectRef>())
+}
+
+/// What `program convert --to` writes: a path CSV, or a neutral export in a dialect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ConvertTarget {
+    /// A path CSV in the robot base frame.
+    Csv,
+    /// A neutral export in this dialect ([`robocal_programs::export`]).
+    Dialect(DialectRef),
+}
+
+/// `--to`: `csv` or a dialect's name or alias.
+fn target_parser() -> impl clap::builder::TypedValueParser<Value = ConvertTarget> {
+    use clap::builder::TypedValueParser as _;
+    dialect_names(true).try_map(|name| {
+        if name.trim().eq_ignore_ascii_case("csv") {
+            Ok(ConvertTarget::Csv)
+        } else {
+            name.parse::<DialectRef>().map(ConvertTarget::Dialect)
+        }
+    })
+}
+
 /// The program file and its dialect.
 #[derive(Debug, Clone, clap::Args)]
 pub(crate) struct ProgramArg {
@@ -74,14 +101,14 @@ pub(crate) struct ProgramArg {
     pub program: PathBuf,
     /// Dialect (urscript, krl, rapid, fanuc-ls, inform); default: from the extension, else the
     /// content.
-    #[arg(long, value_parser = dialect_parser(false), ignore_case = true)]
-    pub dialect: Option<String>,
+    #[arg(long, value_parser = dialect_parser(), ignore_case = true)]
+    pub dialect: Option<DialectRef>,
 }
 
 impl ProgramArg {
     /// Loads and parses the program.
     pub(crate) fn load(&self) -> Result<Program> {
-        Ok(load_program(&self.program, self.dialect.as_deref())?)
+        Ok(load_program(&self.program, self.dialect)?)
     }
 }
 
@@ -210,7 +237,7 @@ pub(crate) fn program_tool(program: &Program) -> Result<Option<Isometry3<f64>>> 
     if let Some((m, t)) = program.motions.iter().find_map(|m| {
         m.tool
             .as_ref()
-            .filter(|t| program.dialect == "fanuc-ls" && t.decl.is_none() && t.name != "UT0")
+            .filter(|t| program.dialect.name() == "fanuc-ls" && t.decl.is_none() && t.name != "UT0")
             .map(|t| (m, t))
     }) {
         let at = program.motion_location(m);
@@ -635,7 +662,7 @@ fn transform_json(
     corrected: &Corrected,
 ) -> Result<String> {
     let mut doc = verdicts_json(corrected);
-    doc["dialect"] = program.dialect.into();
+    doc["dialect"] = program.dialect.name().into();
     doc["mode"] = args.mode.as_str().into();
     doc["scope"] = args.scope.as_str().into();
     doc["changed"] = corrected.changed.into();
@@ -669,7 +696,7 @@ fn print_transform_summary(
         args.out.display(),
         written_names(corrected).join(", ")
     )?;
-    let dialect = dialect_by_name(program.dialect)?;
+    let dialect = program.dialect;
     outln!(
         "correction C (real = C * virtual, robot base frame) in {} notation: {}",
         program.dialect,
@@ -703,8 +730,8 @@ struct ConvertArgs {
     /// Target: csv (a path in the robot base frame, mm and deg, as `check` reads it; joint
     /// targets need --robot), or urscript, krl, rapid, fanuc-ls, inform (a neutral export: motions,
     /// targets in the robot base frame, tool; speeds, zones, I/O and logic are not carried over).
-    #[arg(long, value_parser = dialect_parser(true), ignore_case = true)]
-    to: String,
+    #[arg(long, value_parser = target_parser(), ignore_case = true)]
+    to: ConvertTarget,
     #[command(flatten)]
     robot: RobotArg,
     /// Output file, written atomically.
@@ -719,18 +746,8 @@ fn convert(args: ConvertArgs) -> Result<ExitCode> {
         robocal_io::OutputKind::File,
         &program_inputs(&program, &args.program, &args.robot, None),
     )?;
-    let target = args.to.trim().to_ascii_lowercase();
     let source = args.program.program.display().to_string();
-    let (text, count, notes, what) = if target == "csv" {
-        let (motions, notes) = program_base_path(&program, &args.robot)?;
-        let text = to_csv(&motions, &source, ARC_STEP_M)?;
-        (
-            text,
-            motions.len(),
-            notes,
-            "a path CSV in the robot base frame, mm, deg",
-        )
-    } else {
+    let (text, count, notes, what) = if let ConvertTarget::Dialect(target) = args.to {
         let robot = args.robot.robot(&program)?;
         let frames = args.robot.frame_map()?;
         let (motions, notes) = base_path(&program, &frames, robot.as_ref())?;
@@ -738,12 +755,21 @@ fn convert(args: ConvertArgs) -> Result<ExitCode> {
             Some(t) => Some(t),
             None => program_tool(&program)?,
         };
-        let e = robocal_programs::export(&target, &motions, tool.as_ref(), &source)?;
+        let e = robocal_programs::export(target, &motions, tool.as_ref(), &source)?;
         (
             e.text,
             motions.len(),
             notes,
             "targets in the robot base frame",
+        )
+    } else {
+        let (motions, notes) = program_base_path(&program, &args.robot)?;
+        let text = to_csv(&motions, &source, ARC_STEP_M)?;
+        (
+            text,
+            motions.len(),
+            notes,
+            "a path CSV in the robot base frame, mm, deg",
         )
     };
     for n in &notes {

@@ -5,7 +5,6 @@
 use nalgebra::Isometry3;
 
 use super::{Ctx, Verdict, increment_start, is_cartesian, is_current_position};
-use crate::dialect::dialect_by_name;
 use crate::error::{PoseMismatch, ProgramError, Result};
 use crate::model::{FrameRef, FrameSource, Motion, Program, Target};
 use crate::rewrite::pose_edits;
@@ -82,7 +81,7 @@ fn used_frames(
 /// controller's notation (or `C` itself, with how to get the corrected frame printed).
 fn no_declared_frame(ctx: &Ctx<'_>, undeclared: &[String]) -> Result<ProgramError> {
     let input = ctx.input;
-    let dialect = dialect_by_name(ctx.program.dialect)?;
+    let dialect = ctx.program.dialect;
     let first = undeclared.first().cloned();
     let f = first
         .as_ref()
@@ -197,7 +196,7 @@ pub struct GivenPose<'a> {
 /// # Errors
 /// [`ProgramError::Mismatch`] naming both values and where each comes from.
 pub fn check_given_poses(program: &Program, given: &[GivenPose<'_>]) -> Result<()> {
-    let dialect = dialect_by_name(program.dialect)?;
+    let dialect = program.dialect;
     for g in given {
         let (kind, decl) = match g.name {
             Some(name) => {

@@ -9,7 +9,6 @@ use super::{
     joint_change_bound, resolve_joints,
 };
 use crate::config;
-use crate::dialect::dialect_by_name;
 use crate::error::{Location, ProgramError, Result};
 use crate::model::{
     CartesianTarget, Configuration, FrameRef, Increment, IncrementFrame, JointTarget, Motion, Span,
@@ -45,10 +44,9 @@ impl Ctx<'_> {
                 self.reconfigure_kuka(s.is_some(), *t, t_span.as_ref(), q)
             }
             Configuration::Abb { cf, spans } => self.reconfigure_abb(cf, spans, q),
-            Configuration::Stated { text, .. } => match dialect_by_name(self.program.dialect) {
-                Ok(d) => d.recheck_configuration(text, q),
-                Err(_) => "configuration not re-checked".into(),
-            },
+            Configuration::Stated { text, .. } => {
+                self.program.dialect.recheck_configuration(text, q)
+            }
             Configuration::Fanuc { text, span } => self.reconfigure_fanuc(text, span, q),
         }
     }

@@ -49,7 +49,7 @@ use robocal_kinematics::pose::{
     AngleUnit, LengthUnit, PoseConvention, matrix_from_rpy, xyzrpy_from_pose,
 };
 
-use crate::dialect::Dialect;
+use crate::dialect::{Dialect, DialectRef};
 use crate::error::{Location, ProgramError, Result};
 use crate::model::{
     CartesianTarget, Configuration, FrameRef, Increment, IncrementFrame, JointTarget, Motion,
@@ -158,7 +158,7 @@ fn parse_fanuc(files: Vec<SourceFile>) -> Result<Program> {
     for (index, file) in files.iter().enumerate() {
         read_file(file, index, &mut motions, &mut not_understood)?;
     }
-    let mut program = Program::new("fanuc-ls", files);
+    let mut program = Program::new(DialectRef::new(&FanucLs), files);
     program.motions = motions;
     program.not_understood = not_understood;
     Ok(program)

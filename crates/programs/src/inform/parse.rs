@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use robocal_kinematics::pose::pose_from_vector;
 
-use super::{INFORM_ENCODING, NAME};
+use super::INFORM_ENCODING;
 use crate::error::{Location, ProgramError, Result};
 use crate::lex::Cursor;
 use crate::model::{
@@ -737,7 +737,7 @@ pub(crate) fn parse_inform(files: Vec<SourceFile>) -> Result<Program> {
         }
     }
     not_understood.sort_by_key(|n| (n.file, n.line));
-    let mut program = Program::new(NAME, files);
+    let mut program = Program::new(crate::DialectRef::new(&super::Inform), files);
     program.motions = motions;
     program.not_understood = not_understood;
     Ok(program)

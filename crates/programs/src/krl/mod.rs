@@ -31,7 +31,7 @@ use robocal_kinematics::pose::{AngleUnit, LengthUnit, PoseConvention, vector_fro
 mod aggregate;
 mod statement;
 
-use crate::dialect::{Dialect, read_file};
+use crate::dialect::{Dialect, DialectRef, read_file};
 use crate::error::{ProgramError, Result};
 use crate::lex::{Cursor, starts_with_word};
 use crate::model::{
@@ -592,7 +592,7 @@ impl Dialect for Krl {
         });
         let mut p = Parser {
             files: &files,
-            program: Program::new("krl", Vec::new()),
+            program: Program::new(DialectRef::new(&Krl), Vec::new()),
             decls: HashMap::new(),
             base: None,
             tool: None,

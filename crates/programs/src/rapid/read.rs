@@ -45,7 +45,7 @@ pub(super) fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
     follow_calls(&r.calls, &files, &mut r.out);
     r.flag_run_time_assignments(&files);
     let mut out = r.out;
-    let mut program = Program::new("rapid", files);
+    let mut program = Program::new(crate::DialectRef::new(&super::Rapid), files);
     program.motions = out.motions;
     program.frames = out.frames;
     program.tools = out.tools;

@@ -18,7 +18,7 @@ use super::{MotionRef, ProgramPath};
 /// The pendant's line number of a Fanuc LS line (`   5:  L P[3] ...`), `None` for any other
 /// dialect or line.
 fn pendant_line(program: &Program, file: usize, line: usize) -> Option<usize> {
-    if program.dialect != "fanuc-ls" {
+    if program.dialect.name() != "fanuc-ls" {
         return None;
     }
     let text = program.files.get(file)?.line_bytes(line);
