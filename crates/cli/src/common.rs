@@ -31,6 +31,47 @@ impl ChainArgs {
     }
 }
 
+/// `--robot` with `--base-link` / `--tip-link`: the robot model and its chain, declared here
+/// once for every subcommand that takes a robot and loaded in one place ([`RobotArg::load`]).
+/// Where a subcommand always needs the robot it says so with
+/// `#[command(mut_arg("robot", |a| a.required(true)))]` (or `required_unless_present`), and a
+/// help that differs is set the same way.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub(crate) struct RobotArg {
+    /// Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a
+    /// .toml / .urdf model file.
+    #[arg(long)]
+    pub robot: Option<String>,
+    #[command(flatten)]
+    pub chain: ChainArgs,
+}
+
+impl RobotArg {
+    /// The `--robot` value as given, if any.
+    pub(crate) fn spec(&self) -> Option<&str> {
+        self.robot.as_deref()
+    }
+
+    /// The robot on the chain the links select, if `--robot` was given.
+    ///
+    /// # Errors
+    /// A model that cannot be loaded or a chain it does not have.
+    pub(crate) fn load(&self) -> Result<Option<Robot>> {
+        self.spec()
+            .map(|spec| load_robot(spec, &self.chain))
+            .transpose()
+    }
+
+    /// The robot, where the subcommand needs one (clap makes `--robot` required there).
+    ///
+    /// # Errors
+    /// As [`RobotArg::load`]; `--robot is required` when it was not given.
+    pub(crate) fn require(&self) -> Result<Robot> {
+        self.load()?
+            .ok_or_else(|| anyhow::anyhow!("--robot is required"))
+    }
+}
+
 /// `--tool`: the tool (flange to TCP), declared here once for every subcommand that takes
 /// one and parsed in one place ([`ToolArg::tool`]). A subcommand whose default differs says
 /// so in its help (`#[command(mut_arg("tool", ...))]`).
@@ -81,8 +122,8 @@ fn path_frame_parser() -> impl clap::builder::TypedValueParser<Value = PathFrame
 }
 
 /// A built-in name (`indy7`, `ur5e`, `puma560`, `panda`) or a `.toml` / `.urdf` file, on the
-/// chain `chain` selects.
-pub(crate) fn load_robot(spec: &str, chain: &ChainArgs) -> Result<Robot> {
+/// chain `chain` selects: how every `--robot` value (and a cell's `robot`) is loaded.
+fn load_robot(spec: &str, chain: &ChainArgs) -> Result<Robot> {
     resolve_robot_with(spec, &chain.selection()).with_context(|| format!("loading robot '{spec}'"))
 }
 
@@ -171,10 +212,12 @@ pub(crate) fn angle_unit(text: &str) -> Result<AngleUnit> {
 
 /// The robot and joint vector that `fk` and `manip` take.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("robot", |a| a.required(true).help(
+    "Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file"
+)))]
 pub(crate) struct RobotAtJoints {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
-    #[arg(long)]
-    pub robot: String,
+    #[command(flatten)]
+    pub robot: RobotArg,
     /// Joint values q1,...,qn (degrees unless --angle-unit rad; prismatic joints in mm, or m
     /// with --angle-unit rad).
     #[arg(long, allow_hyphen_values = true)]
@@ -182,14 +225,12 @@ pub(crate) struct RobotAtJoints {
     /// Unit of the joint angles: deg or rad.
     #[arg(long, default_value = "deg")]
     pub angle_unit: String,
-    #[command(flatten)]
-    pub chain: ChainArgs,
 }
 
 impl RobotAtJoints {
     /// The robot and the joint vector in SI.
     pub(crate) fn load(&self) -> Result<(Robot, Vec<f64>)> {
-        let robot = load_robot(&self.robot, &self.chain)?;
+        let robot = self.robot.require()?;
         let angle = angle_unit(&self.angle_unit)?;
         let length = if angle == AngleUnit::Rad {
             LengthUnit::M

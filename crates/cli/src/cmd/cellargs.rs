@@ -11,7 +11,7 @@ use robocal_kinematics::{Robot, nalgebra::Isometry3};
 use robocal_pathregen::{Path, Waypoint};
 
 use super::check::{CheckOptions, read_path};
-use crate::common::{ChainArgs, PathFrameArg, ToolArg};
+use crate::common::{PathFrameArg, RobotArg, ToolArg};
 
 /// `--cell` and `--path-frame`.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -54,8 +54,8 @@ pub(crate) struct Setup {
 /// The flags of `check` and `regenerate` that a cell's fields stand in for.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Flags<'a> {
-    /// `--robot`.
-    pub robot: Option<&'a str>,
+    /// `--robot` with its chain links.
+    pub robot: &'a RobotArg,
     /// `--tool`.
     pub tool: &'a ToolArg,
     /// `--path`.
@@ -71,21 +71,16 @@ impl CellArgs {
     /// # Errors
     /// Neither --robot nor --cell, a bad cell file or robot, `--path-frame object` without a
     /// cell, bad --tool or --start-joints.
-    pub(crate) fn setup(
-        &self,
-        flags: Flags<'_>,
-        chain: &ChainArgs,
-        opts: &CheckOptions,
-    ) -> Result<Setup> {
+    pub(crate) fn setup(&self, flags: Flags<'_>, opts: &CheckOptions) -> Result<Setup> {
         let tool = flags.tool.tool()?;
         let frame_flag = self.frame.path_frame;
         let Some(cell_file) = &self.cell else {
-            return setup_without_cell(flags, chain, opts, tool, frame_flag);
+            return setup_without_cell(flags, opts, tool, frame_flag);
         };
         let overrides = CellOverrides {
-            robot: flags.robot.map(str::to_string),
-            base_link: chain.base_link.clone(),
-            tip_link: chain.tip_link.clone(),
+            robot: flags.robot.spec().map(str::to_string),
+            base_link: flags.robot.chain.base_link.clone(),
+            tip_link: flags.robot.chain.tip_link.clone(),
             tool,
             path_frame: frame_flag,
             path: flags.path.map(FsPath::to_path_buf),
@@ -134,12 +129,11 @@ impl CellArgs {
 /// No --robot, `--path-frame object`, a bad robot or --start-joints.
 fn setup_without_cell(
     flags: Flags<'_>,
-    chain: &ChainArgs,
     opts: &CheckOptions,
     tool: Option<Isometry3<f64>>,
     frame_flag: Option<PathFrame>,
 ) -> Result<Setup> {
-    let Some(robot) = flags.robot else {
+    let Some(robot_spec) = flags.robot.spec() else {
         bail!("give --robot or --cell");
     };
     if frame_flag == Some(PathFrame::Object) {
@@ -148,8 +142,7 @@ fn setup_without_cell(
              work-object frame in the robot base frame"
         );
     }
-    let robot_spec = robot;
-    let mut robot = crate::common::load_robot(robot, chain)?;
+    let mut robot = flags.robot.require()?;
     if let Some(t) = tool {
         robot = robot.with_tool(t)?;
     }

@@ -23,7 +23,7 @@ use robocal_pathregen::{Params, Path};
 use robocal_progress::Progress;
 use robocal_report::TerminalProgress;
 
-use crate::common::{ChainArgs, ToolArg, joints_to_si, load_robot, parse_list, warn_beyond_reach};
+use crate::common::{RobotArg, ToolArg, joints_to_si, parse_list, warn_beyond_reach};
 use crate::human::{HumanReport, add_human_outputs};
 
 /// `--rule`: every [`StepRuleKind`] with its description in the help.
@@ -340,6 +340,10 @@ pub(crate) fn write_outputs(
 /// path stays within the allowed deviation (usable); 1 infeasible (also an unreachable first
 /// waypoint); 2 bad input. The report is printed in every case but 2.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("robot", |a| a.required_unless_present("cell").help(
+    "Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a \
+     .toml / .urdf model file (default: the --cell file's)"
+)))]
 #[command(mut_arg("frames", |a| a.requires("program").help(
     "With --program: a frame the program uses but does not define, NAME=FILE.json (base_from_frame). Repeatable"
 )))]
@@ -347,10 +351,8 @@ pub(crate) fn write_outputs(
     "Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange follows the path"
 )))]
 pub(crate) struct Args {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a
-    /// .toml / .urdf model file (default: the --cell file's).
-    #[arg(long, required_unless_present = "cell")]
-    pub robot: Option<String>,
+    #[command(flatten)]
+    pub robot: RobotArg,
     /// Path CSV: `x,y,z,u,v,w[,move][,tag][,speed]` (mm and degrees unless the units say
     /// otherwise; default: the --cell file's `path`).
     #[arg(long, conflicts_with = "program")]
@@ -374,8 +376,6 @@ pub(crate) struct Args {
     pub frames: super::program::FrameArgs,
     #[command(flatten)]
     pub tool: ToolArg,
-    #[command(flatten)]
-    pub chain: ChainArgs,
     /// Print the report.json document to stdout instead of the summary.
     #[arg(long)]
     pub json: bool,
@@ -384,8 +384,8 @@ pub(crate) struct Args {
 }
 
 /// Loads the robot with an optional `--tool`.
-pub(crate) fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> Result<Robot> {
-    let mut robot = load_robot(spec, chain)?;
+pub(crate) fn robot_with_tool(robot: &RobotArg, tool: &ToolArg) -> Result<Robot> {
+    let mut robot = robot.require()?;
     if let Some(tool) = tool.tool()? {
         robot = robot.with_tool(tool)?;
     }
@@ -395,7 +395,7 @@ pub(crate) fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> 
 /// Runs `robocal check`.
 pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let flags = super::cellargs::Flags {
-        robot: args.robot.as_deref(),
+        robot: &args.robot,
         tool: &args.tool,
         path: args.path.as_deref(),
         program: args.program.as_deref(),
@@ -408,7 +408,7 @@ pub(crate) fn run(args: Args) -> Result<ExitCode> {
     {
         return run_program(&args, None, program);
     }
-    let setup = args.cell.setup(flags, &args.chain, &args.check)?;
+    let setup = args.cell.setup(flags, &args.check)?;
     if let Some(program) = setup.program_file.clone() {
         return run_program(&args, Some(&setup), &program);
     }
@@ -478,16 +478,15 @@ fn run_program(
     setup: Option<&super::cellargs::Setup>,
     file: &FsPath,
 ) -> Result<ExitCode> {
-    use super::program::{ProgramArg, RobotArg};
+    use super::program::{ProgramArg, ProgramRobot};
     let program = ProgramArg {
         program: file.to_path_buf(),
         dialect: args.dialect,
     }
     .load()?;
-    let robot_arg = RobotArg {
+    let robot_arg = ProgramRobot {
         robot: args.robot.clone(),
         tool: args.tool.clone(),
-        chain: args.chain.clone(),
         frames: args.frames.clone(),
     };
     let (robot, start, cell_free, cell_w0) = match setup {

@@ -16,7 +16,7 @@ use robocal_kinematics::{
     pose::{AngleUnit, LengthUnit, pose_from_xyzrpy},
 };
 
-use crate::common::{joints_to_si, load_robot, parse_list, parse_pose};
+use crate::common::{joints_to_si, parse_list, parse_pose};
 
 /// `--solver`: every [`SolverKind`] with its description in the help, parsed once.
 fn solver_parser() -> impl TypedValueParser<Value = SolverKind> {
@@ -33,12 +33,12 @@ fn solver_parser() -> impl TypedValueParser<Value = SolverKind> {
 /// The exit code is 1 when a target was not solved within tolerance (a results file is still
 /// written completely, with `converged = false` rows holding the best attempt).
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("robot", |a| a.required(true).help(
+    "Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file"
+)))]
 pub(crate) struct Args {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file.
-    #[arg(long)]
-    robot: String,
     #[command(flatten)]
-    chain: crate::common::ChainArgs,
+    robot: crate::common::RobotArg,
     /// Target TCP pose x,y,z,u,v,w (thesis RPY, R = Rz(w) Ry(v) Rx(u)).
     #[arg(
         long,
@@ -163,7 +163,7 @@ fn read_numeric_csv(path: &Path, width: usize, what: &str) -> Result<Vec<(u64, V
 /// Runs `robocal ik`.
 pub(crate) fn run(args: Args) -> Result<ExitCode> {
     if let Some(out) = &args.out {
-        let robot_file = std::path::PathBuf::from(&args.robot);
+        let robot_file = std::path::PathBuf::from(args.robot.spec().unwrap_or_default());
         let inputs = args.targets.iter().chain(&args.seeds).chain([&robot_file]);
         crate::common::check_out(
             out,
@@ -171,7 +171,7 @@ pub(crate) fn run(args: Args) -> Result<ExitCode> {
             &inputs.collect::<Vec<_>>(),
         )?;
     }
-    let robot = load_robot(&args.robot, &args.chain)?;
+    let robot = args.robot.require()?;
     let mut solver = build_solver(&args, &robot)?;
     match (&args.target, &args.targets, &args.out) {
         (Some(target), _, _) => run_single(&args, &robot, solver.as_mut(), target),

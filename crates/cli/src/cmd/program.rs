@@ -28,7 +28,7 @@ use robocal_programs::{
     correct_motions, dialect_by_name, load_program, to_csv,
 };
 
-use crate::common::{ChainArgs, ToolArg, check_out, load_robot};
+use crate::common::{RobotArg, ToolArg, check_out};
 
 /// Arc sampling step of circular motions in exported paths, m.
 pub(crate) const ARC_STEP_M: f64 = 0.001;
@@ -119,15 +119,15 @@ impl ProgramArg {
 )))]
 #[command(mut_arg("base_link", |a| a.help("URDF link the chain starts at")))]
 #[command(mut_arg("tip_link", |a| a.help("URDF link the chain ends at")))]
-pub(crate) struct RobotArg {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file; needed
-    /// for joint targets.
-    #[arg(long)]
-    pub robot: Option<String>,
+#[command(mut_arg("robot", |a| a.help(
+    "Robot: built-in name (indy7, ur5e, puma560, panda) or a .toml / .urdf model file; needed \
+     for joint targets"
+)))]
+pub(crate) struct ProgramRobot {
+    #[command(flatten)]
+    pub robot: RobotArg,
     #[command(flatten)]
     pub tool: ToolArg,
-    #[command(flatten)]
-    pub chain: ChainArgs,
     #[command(flatten)]
     pub frames: FrameArgs,
 }
@@ -143,13 +143,12 @@ pub(crate) struct FrameArgs {
     pub frames: Vec<String>,
 }
 
-impl RobotArg {
+impl ProgramRobot {
     /// The robot (with the tool: `--tool`, else the program's single declared tool), if given.
     pub(crate) fn robot(&self, program: &Program) -> Result<Option<Robot>> {
-        let Some(spec) = &self.robot else {
+        let Some(robot) = self.robot.load()? else {
             return Ok(None);
         };
-        let robot = load_robot(spec, &self.chain)?;
         let tool = match self.tool.tool()? {
             Some(t) => Some(t),
             None => program_tool(program)?,
@@ -454,7 +453,7 @@ struct TransformArgs {
     #[arg(long, default_value = "targets", value_parser = super::check::mode_parser())]
     mode: Mode,
     #[command(flatten)]
-    robot: RobotArg,
+    robot: ProgramRobot,
     /// Which motions move: work-object (only the motions in the registered work object's
     /// frame, and the joint targets between them; homes and other frames stay byte-identical)
     /// or all (every motion; an undefined frame or a joint target without --robot is an error).
@@ -483,12 +482,12 @@ struct TransformArgs {
 fn program_inputs(
     program: &Program,
     arg: &ProgramArg,
-    robot: &RobotArg,
+    robot: &ProgramRobot,
     transform: Option<&Path>,
 ) -> Vec<PathBuf> {
     let mut inputs: Vec<PathBuf> = vec![arg.program.clone()];
     inputs.extend(program.files.iter().map(|f| f.name.clone().into()));
-    inputs.extend(robot.robot.iter().map(Into::into));
+    inputs.extend(robot.robot.spec().into_iter().map(Into::into));
     inputs.extend(crate::common::named_files(&robot.frames.frames));
     inputs.extend(transform.map(Path::to_path_buf));
     inputs
@@ -733,7 +732,7 @@ struct ConvertArgs {
     #[arg(long, value_parser = target_parser(), ignore_case = true)]
     to: ConvertTarget,
     #[command(flatten)]
-    robot: RobotArg,
+    robot: ProgramRobot,
     /// Output file, written atomically.
     #[arg(long)]
     out: PathBuf,
@@ -790,7 +789,7 @@ fn convert(args: ConvertArgs) -> Result<ExitCode> {
 /// The program's motions in the robot base frame; joint targets need `--robot`.
 pub(crate) fn program_base_path(
     program: &Program,
-    robot_arg: &RobotArg,
+    robot_arg: &ProgramRobot,
 ) -> Result<(Vec<PathMotion>, Vec<robocal_programs::Note>)> {
     let robot = robot_arg.robot(program)?;
     if robot.is_none()

@@ -19,11 +19,13 @@ use super::check::{CheckOptions, exit_code, write_outputs};
 /// the allowed deviation (the outputs are usable); 1 infeasible (also an unreachable first
 /// waypoint); 2 bad input.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("robot", |a| a.required_unless_present("cell").help(
+    "Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a \
+     .toml / .urdf model file (default: the --cell file's)"
+)))]
 pub(crate) struct Args {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a
-    /// .toml / .urdf model file (default: the --cell file's).
-    #[arg(long, required_unless_present = "cell")]
-    robot: Option<String>,
+    #[command(flatten)]
+    robot: crate::common::RobotArg,
     /// Path CSV, robot base frame unless --path-frame object:
     /// `x,y,z,u,v,w[,move][,tag][,speed]` (default: the --cell file's `path`).
     #[arg(long)]
@@ -32,8 +34,6 @@ pub(crate) struct Args {
     cell: super::cellargs::CellArgs,
     #[command(flatten)]
     tool: crate::common::ToolArg,
-    #[command(flatten)]
-    chain: crate::common::ChainArgs,
     /// Output directory (created if missing).
     #[arg(long)]
     out: PathBuf,
@@ -44,12 +44,12 @@ pub(crate) struct Args {
 /// Runs `robocal regenerate`.
 pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let flags = super::cellargs::Flags {
-        robot: args.robot.as_deref(),
+        robot: &args.robot,
         tool: &args.tool,
         path: args.path.as_deref(),
         program: None,
     };
-    let setup = args.cell.setup(flags, &args.chain, &args.check)?;
+    let setup = args.cell.setup(flags, &args.check)?;
     // A bad --out fails now, not after the whole computation.
     crate::common::check_out(&args.out, robocal_io::OutputKind::Directory, &setup.inputs)?;
     let checked = super::cellargs::Checked::from_setup(setup, &args.check)?;

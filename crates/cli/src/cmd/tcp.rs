@@ -14,7 +14,7 @@ use robocal_kinematics::{
 };
 use robocal_registration::{TcpMethod, TcpOptions, TcpRole};
 
-use crate::common::{ChainArgs, angle_unit, beyond_reach_warning, load_robot, parse_list};
+use crate::common::{RobotArg, angle_unit, beyond_reach_warning, parse_list};
 
 /// What `--help` says about the poses file and the result.
 pub(crate) const AFTER_HELP: &str = "\
@@ -36,13 +36,13 @@ determine the TCP (the reason says which pose to add).";
 
 /// Arguments of `robocal tcp`.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("robot", |a| a.help(
+    "Robot: built-in name or a .toml / .urdf model file; needed for joint readings, and with \
+     flange poses used to check that they lie within its reach"
+)))]
 pub(crate) struct Args {
-    /// Robot: built-in name or a .toml / .urdf model file; needed for joint readings, and with
-    /// flange poses used to check that they lie within its reach.
-    #[arg(long)]
-    robot: Option<String>,
     #[command(flatten)]
-    chain: ChainArgs,
+    robot: RobotArg,
     /// CSV of poses: q1..qn or x,y,z,u,v,w, optional role (see below).
     #[arg(long)]
     poses: PathBuf,
@@ -94,10 +94,11 @@ fn cell_tool_line(tool: &[f64; 6]) -> String {
 /// Runs `robocal tcp`.
 pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let angle = angle_unit(&args.angle_unit)?;
-    let robot = match &args.robot {
-        Some(spec) => Some(load_robot(spec, &args.chain)?),
+    let robot = match args.robot.load()? {
+        Some(robot) => Some(robot),
         None => {
-            if args.chain.base_link.is_some() || args.chain.tip_link.is_some() {
+            let chain = &args.robot.chain;
+            if chain.base_link.is_some() || chain.tip_link.is_some() {
                 bail!("--base-link / --tip-link select a URDF chain: give --robot too");
             }
             None

@@ -15,14 +15,14 @@ use super::check::{CheckOptions, read_path, robot_with_tool};
 /// --max-joint-step-deg. The probe is --path (with --start-joints) or, without it, a linear
 /// move through the least manipulable sampled configuration along its lost direction.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("robot", |a| a.required(true).help(
+    "Robot: built-in name or a .toml / .urdf model file"
+)))]
 pub(crate) struct Args {
-    /// Robot: built-in name or a .toml / .urdf model file.
-    #[arg(long)]
-    robot: String,
+    #[command(flatten)]
+    robot: crate::common::RobotArg,
     #[command(flatten)]
     tool: crate::common::ToolArg,
-    #[command(flatten)]
-    chain: crate::common::ChainArgs,
     /// Probe path CSV (needs --start-joints).
     #[arg(long)]
     path: Option<PathBuf>,
@@ -41,7 +41,7 @@ pub(crate) struct Args {
 
 /// Runs `robocal tune`.
 pub(crate) fn run(args: Args) -> Result<ExitCode> {
-    let robot = robot_with_tool(&args.robot, &args.tool, &args.chain)?;
+    let robot = robot_with_tool(&args.robot, &args.tool)?;
     let params = args.check.params(None, &robot)?;
     let probe = match &args.path {
         Some(p) => {
