@@ -72,14 +72,15 @@ pub(crate) fn move_types(moves: Option<&str>, n: usize) -> PyResult<Vec<bool>> {
 /// Checks whether `robot` can follow the path `path_poses` ((n, 4, 4) or (n, 6) x,y,z,
 /// roll,pitch,yaw; TCP in the world frame, metres, radians) starting from the joints
 /// `start_q` (dof,), which choose the IK branch. Linear moves are sampled (1 mm / 0.5 deg by
-/// default) and every sample is solved warm-started from the previous one with weighted DLS
-/// and manipulability-adapted damping. Returns the report as a dict (the document `robocal
+/// default) and every sample is solved warm-started from the previous one with the step
+/// rule `rule` (a `robocal ik --rule` name; default `wdls`, weighted DLS with
+/// manipulability-adapted damping from `w0` and `mu0`). Returns the report as a dict (the document `robocal
 /// check` writes as report.json: `feasible`, `max_position_deviation_m`, per-segment and
 /// per-waypoint verdicts, singular regions, ...). With `include_joints=True` it also holds
 /// `joints` (samples, dof) and `waypoint_samples`. Parameters left as None keep the
 /// library's defaults.
 #[pyfunction]
-#[pyo3(signature = (robot, path_poses, start_q, *, moves=None, w0=None, mu0=None, gain=None, epsilon_position_m=None, epsilon_rotation_rad=None, max_iterations=None, step_length_m=None, step_angle_rad=None, max_deviation_position_m=None, max_deviation_rotation_rad=None, max_joint_step_rad=None, include_joints=false))]
+#[pyo3(signature = (robot, path_poses, start_q, *, moves=None, rule=None, w0=None, mu0=None, gain=None, epsilon_position_m=None, epsilon_rotation_rad=None, max_iterations=None, step_length_m=None, step_angle_rad=None, max_deviation_position_m=None, max_deviation_rotation_rad=None, max_joint_step_rad=None, include_joints=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn check<'py>(
     py: Python<'py>,
@@ -87,6 +88,7 @@ pub fn check<'py>(
     path_poses: ArrayIn<'py>,
     start_q: ArrayIn<'py>,
     moves: Option<&str>,
+    rule: Option<&str>,
     w0: Option<f64>,
     mu0: Option<f64>,
     gain: Option<f64>,
@@ -104,7 +106,12 @@ pub fn check<'py>(
     let path = path_from_poses(&path_poses, moves)?;
     let start = single_joints(&start_q, rs.n_joints(), "start_q")?;
     let d = Params::default();
+    let rule = match rule {
+        Some(name) => name.parse().map_err(error)?,
+        None => d.rule,
+    };
     let params = Params {
+        rule,
         w0: w0.unwrap_or(d.w0),
         mu0: mu0.unwrap_or(d.mu0),
         gain: gain.unwrap_or(d.gain),

@@ -150,8 +150,9 @@ def test_load_program_show():
 def test_load_program_str_path_and_dialect():
     prog = robocal.load_program(str(GLUE), dialect="urscript")
     assert prog.dialect == "urscript"
-    with pytest.raises(robocal.RobocalError):
+    with pytest.raises(robocal.RobocalError, match="unknown dialect 'no-such-dialect'"):
         robocal.load_program(GLUE, dialect="no-such-dialect")
+    assert robocal.load_program(GLUE, dialect="UR").dialect == "urscript"
     with pytest.raises(robocal.RobocalError, match="missing.script"):
         robocal.load_program(PROGRAMS / "missing.script")
 

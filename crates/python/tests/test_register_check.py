@@ -110,6 +110,21 @@ def test_check_feasible_line(indy7):
     assert report["waypoint_samples"] == [0, 100]
 
 
+def test_check_rule_and_w0_are_one_parameter_set(indy7):
+    q0 = np.array([0.2, -0.4, -1.0, 0.3, -1.2, 0.1])
+    start = indy7.fk(q0)
+    end = start.copy()
+    end[0, 3] += 0.05
+    poses = np.stack([start, end])
+    default = robocal.check(indy7, poses, q0)
+    assert default["rule"] == "wdls" and default["params"]["rule"] == "wdls"
+    plain = robocal.check(indy7, poses, q0, rule="dls-manip", w0=0.02)
+    assert plain["rule"] == "dls-manip" and plain["params"]["rule"] == "dls-manip"
+    assert plain["params"]["w0"] == pytest.approx(0.02)
+    with pytest.raises(robocal.RobocalError, match="unknown step rule 'nope'"):
+        robocal.check(indy7, poses, q0, rule="nope")
+
+
 def test_check_unreachable_is_reported_not_raised(indy7):
     q0 = np.zeros(6)
     start = indy7.fk(q0)

@@ -232,6 +232,7 @@ def check(
     start_q: ArrayLike,
     *,
     moves: Optional[str] = None,
+    rule: Optional[str] = None,
     w0: Optional[float] = None,
     mu0: Optional[float] = None,
     gain: Optional[float] = None,
