@@ -329,6 +329,9 @@ impl Params {
 /// The step rule of a [`Params`] ([`Params::step_rule`]): the default weighted DLS as its
 /// concrete type, so that the follower's per-sample loop calls it without dynamic dispatch,
 /// and every other rule boxed. It is a [`StepRule`] itself (delegating to the rule inside).
+// One per followed path, on the stack: boxing the weighted DLS would add an allocation to save
+// 650 bytes.
+#[allow(clippy::large_enum_variant)]
 pub enum ParamsRule {
     /// `wdls` with identity weights and eq 3.17 damping.
     Wdls(WeightedDls),
