@@ -100,7 +100,7 @@ pub fn all_dialects() -> Vec<&'static dyn Dialect> {
 
 /// A dialect as a value: a copyable handle on one of [`all_dialects`], what
 /// [`Program::dialect`], `program show --json`'s `dialect`, [`load_program`]'s forced dialect
-/// and [`crate::export`]'s target are. It dereferences to the [`Dialect`], compares and prints
+/// and [`crate::export()`]'s target are. It dereferences to the [`Dialect`], compares and prints
 /// by [`Dialect::name`], and parses from a name or alias ([`dialect_by_name`]). There is no
 /// enum of dialects: a new one is its module and its line in [`all_dialects`].
 #[derive(Clone, Copy)]

@@ -76,7 +76,7 @@ pub(crate) fn dialect_parser() -> impl clap::builder::TypedValueParser<Value = D
 enum ConvertTarget {
     /// A path CSV in the robot base frame.
     Csv,
-    /// A neutral export in this dialect ([`robocal_programs::export`]).
+    /// A neutral export in this dialect ([`robocal_programs::export()`]).
     Dialect(DialectRef),
 }
 
