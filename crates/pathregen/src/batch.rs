@@ -22,8 +22,9 @@ pub struct BatchJob<'a> {
     pub params: &'a Params,
 }
 
-/// Follows every job with the default step rule, in parallel on rayon's global pool; results
-/// are in job order. Each job is independent, so the speed-up is near-linear in the cores.
+/// Follows every job with its parameters' step rule ([`Params::rule`]), in parallel on rayon's
+/// global pool; results are in job order. Each job is independent, so the speed-up is
+/// near-linear in the cores.
 pub fn follow_batch(jobs: &[BatchJob<'_>]) -> Vec<Result<Regeneration>> {
     jobs.par_iter()
         .map(|j| follow_path(j.robot, j.path, j.start, j.params))

@@ -4,7 +4,7 @@
 //! eq 3.18):
 //!
 //! `q <- q + J*(q) K e(q)`, repeated until `|e_p| <= epsilon_p` and `|e_r| <= epsilon_r` or
-//! `M` iterations, where `J*` is the step rule (by default weighted DLS with eq 3.17 damping)
+//! `M` iterations, where `J*` is the step rule [`Params::rule`] (by default weighted DLS with eq 3.17 damping)
 //! and `e = [p_t - p; log(R_t R^T)]`. Joints are clamped into their limits after each step.
 //! This crate runs no IK loop of its own: the tracker owns it, and a `Recorder` turns the
 //! tracker's state into one [`Sample`] per sample.
@@ -593,8 +593,8 @@ impl Recorder {
     }
 }
 
-/// Follows `path` from the joints `start` with the parameters' default step rule (weighted DLS
-/// with eq 3.17 damping).
+/// Follows `path` from the joints `start` with the parameters' step rule ([`Params::rule`]; by
+/// default weighted DLS with eq 3.17 damping from `params.w0` and `params.mu0`).
 ///
 /// # Errors
 /// Bad input: an empty path, start joints of the wrong length, non-finite or outside the
