@@ -13,7 +13,7 @@ use anyhow::{Result, bail};
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use robocal::PathCheck;
 use robocal::programs::Mode;
-use robocal_ik::{ErrorMeasure, StepRule, StepRuleKind};
+use robocal_ik::{ErrorMeasure, StepRuleKind};
 use robocal_io::{CsvOptions, Report, outputs, parse_path_csv, read_text};
 use robocal_kinematics::{
     Robot,
@@ -23,7 +23,7 @@ use robocal_pathregen::{Params, Path};
 use robocal_progress::Progress;
 use robocal_report::TerminalProgress;
 
-use crate::common::{ChainArgs, ToolArg, joints_to_si, load_robot, parse_list, warn_beyond_reach};
+use crate::common::{RobotArg, ToolArg, joints_to_si, parse_list, warn_beyond_reach};
 use crate::human::{HumanReport, add_human_outputs};
 
 /// `--rule`: every [`StepRuleKind`] with its description in the help.
@@ -150,8 +150,9 @@ impl CheckOptions {
     pub(crate) fn params(&self, cell_w0: Option<f64>, robot: &Robot) -> Result<Params> {
         let given = self.w0.or(cell_w0);
         let w0 = given.unwrap_or(Params::default().w0);
+        // W0 is checked with the others by `Params::validate`, once, whichever source it came
+        // from (the flag or the cell).
         for (flag, value) in [
-            ("--w0", w0),
             ("--mu0", self.mu0),
             ("--gain", self.gain),
             ("--position-tolerance-mm", self.position_tolerance_mm),
@@ -176,6 +177,7 @@ impl CheckOptions {
             bail!("--max-iterations must be at least 1, got 0");
         }
         let p = Params {
+            rule: self.rule,
             w0,
             mu0: self.mu0,
             gain: self.gain,
@@ -232,11 +234,6 @@ impl CheckOptions {
         })
     }
 
-    /// The step rule.
-    pub(crate) fn rule(&self, params: &Params) -> Result<Box<dyn StepRule + Send + Sync>> {
-        Ok(self.rule.rule_with_manipulability(params.w0, params.mu0))
-    }
-
     /// Units of the path file.
     pub(crate) fn units(&self) -> Result<Units> {
         Ok(Units {
@@ -291,7 +288,6 @@ pub(crate) fn run_check(
     params: &Params,
     cell_tool_axis_free: bool,
 ) -> Result<PathCheck> {
-    let rule = opts.rule(params)?;
     let tool_axis = opts.tool_axis(cell_tool_axis_free)?;
     if !opts.quiet {
         warn_beyond_reach(
@@ -308,7 +304,6 @@ pub(crate) fn run_check(
         path,
         start,
         params,
-        &rule,
         opts.allow_branch_change,
         &tool_axis,
         &bars,
@@ -345,6 +340,10 @@ pub(crate) fn write_outputs(
 /// path stays within the allowed deviation (usable); 1 infeasible (also an unreachable first
 /// waypoint); 2 bad input. The report is printed in every case but 2.
 #[derive(Debug, clap::Args)]
+#[command(mut_arg("robot", |a| a.required_unless_present("cell").help(
+    "Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a \
+     .toml / .urdf model file (default: the --cell file's)"
+)))]
 #[command(mut_arg("frames", |a| a.help(
     "With --program: a frame the program uses but does not define, NAME=FILE.json (base_from_frame). Repeatable"
 )))]
@@ -352,10 +351,8 @@ pub(crate) fn write_outputs(
     "Tool (flange to TCP) as x,y,z,u,v,w in mm and degrees; without it the flange follows the path"
 )))]
 pub(crate) struct Args {
-    /// Robot: built-in name (indy7, ur5e, puma560, panda, kr6_r900, irb120, lrmate200id) or a
-    /// .toml / .urdf model file (default: the --cell file's).
-    #[arg(long, required_unless_present = "cell")]
-    pub robot: Option<String>,
+    #[command(flatten)]
+    pub robot: RobotArg,
     /// Path CSV: `x,y,z,u,v,w[,move][,tag][,speed]` (mm and degrees unless the units say
     /// otherwise; default: the --cell file's `path`).
     #[arg(long, conflicts_with = "program")]
@@ -369,8 +366,8 @@ pub(crate) struct Args {
     pub program: Option<PathBuf>,
     /// Dialect of --program (urscript, krl, rapid, fanuc-ls, inform); default: from the
     /// extension.
-    #[arg(long, requires = "program")]
-    pub dialect: Option<String>,
+    #[arg(long, requires = "program", value_parser = super::program::dialect_parser(), ignore_case = true)]
+    pub dialect: Option<robocal::programs::DialectRef>,
     /// With --program: check the corrected program, every base-frame pose moved by this
     /// correction C (real = C * virtual, `{"matrix": [[4x4]]}`, metres).
     #[arg(long, requires = "program")]
@@ -379,8 +376,6 @@ pub(crate) struct Args {
     pub frames: super::program::FrameArgs,
     #[command(flatten)]
     pub tool: ToolArg,
-    #[command(flatten)]
-    pub chain: ChainArgs,
     /// Print the report.json document to stdout instead of the summary.
     #[arg(long)]
     pub json: bool,
@@ -389,8 +384,8 @@ pub(crate) struct Args {
 }
 
 /// Loads the robot with an optional `--tool`.
-pub(crate) fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> Result<Robot> {
-    let mut robot = load_robot(spec, chain)?;
+pub(crate) fn robot_with_tool(robot: &RobotArg, tool: &ToolArg) -> Result<Robot> {
+    let mut robot = robot.require()?;
     if let Some(tool) = tool.tool()? {
         robot = robot.with_tool(tool)?;
     }
@@ -400,7 +395,7 @@ pub(crate) fn robot_with_tool(spec: &str, tool: &ToolArg, chain: &ChainArgs) -> 
 /// Runs `robocal check`.
 pub(crate) fn run(args: Args) -> Result<ExitCode> {
     let flags = super::cellargs::Flags {
-        robot: args.robot.as_deref(),
+        robot: &args.robot,
         tool: &args.tool,
         path: args.path.as_deref(),
         program: args.program.as_deref(),
@@ -413,7 +408,7 @@ pub(crate) fn run(args: Args) -> Result<ExitCode> {
     {
         return run_program(&args, None, program);
     }
-    let setup = args.cell.setup(flags, &args.chain, &args.check)?;
+    let setup = args.cell.setup(flags, &args.check)?;
     if let Some(program) = setup.program_file.clone() {
         return run_program(&args, Some(&setup), &program);
     }
@@ -484,16 +479,15 @@ fn run_program(
     setup: Option<&super::cellargs::Setup>,
     file: &FsPath,
 ) -> Result<ExitCode> {
-    use super::program::{ProgramArg, RobotArg};
+    use super::program::{ProgramArg, ProgramRobot};
     let program = ProgramArg {
         program: file.to_path_buf(),
-        dialect: args.dialect.clone(),
+        dialect: args.dialect,
     }
     .load()?;
-    let robot_arg = RobotArg {
+    let robot_arg = ProgramRobot {
         robot: args.robot.clone(),
         tool: args.tool.clone(),
-        chain: args.chain.clone(),
         frames: args.frames.clone(),
     };
     let (robot, start, cell_free, cell_w0) = match setup {
@@ -515,7 +509,6 @@ fn run_program(
     let start = corrected_or_commanded(&mut path, &robot, args.transform.as_deref(), start)?;
     let source = file.display().to_string();
     let params = args.check.params(cell_w0, &robot)?;
-    let rule = args.check.rule(&params)?;
     let tool_axis = args.check.tool_axis(cell_free)?;
     if !args.check.quiet {
         warn_beyond_reach(
@@ -531,7 +524,6 @@ fn run_program(
     let setup = robocal::program::CheckSetup {
         robot: &robot,
         params: &params,
-        rule: &rule,
         start: start.as_deref(),
         allow_branch_change: args.check.allow_branch_change,
         tool_axis,

@@ -6,7 +6,6 @@ use nalgebra::Isometry3;
 
 use super::scope::in_frame;
 use super::{Ctx, Verdict, frame_label, increment_start, is_cartesian, is_current_position};
-use crate::dialect::dialect_by_name;
 use crate::error::{PoseMismatch, ProgramError, Result};
 use crate::model::{CallFrame, FrameRef, FrameSource, Motion, ParameterFrames, Program, Target};
 use crate::rewrite::pose_edits;
@@ -139,7 +138,7 @@ fn use_frame(frame: &Option<FrameRef>, undeclared: &mut Vec<String>, decls: &mut
 /// controller's notation (or `C` itself, with how to get the corrected frame printed).
 fn no_declared_frame(ctx: &Ctx<'_>, undeclared: &[String]) -> Result<ProgramError> {
     let input = ctx.input;
-    let dialect = dialect_by_name(ctx.program.dialect)?;
+    let dialect = ctx.program.dialect;
     let first = undeclared.first().cloned();
     let f = first
         .as_ref()
@@ -254,7 +253,7 @@ pub struct GivenPose<'a> {
 /// # Errors
 /// [`ProgramError::Mismatch`] naming both values and where each comes from.
 pub fn check_given_poses(program: &Program, given: &[GivenPose<'_>]) -> Result<()> {
-    let dialect = dialect_by_name(program.dialect)?;
+    let dialect = program.dialect;
     for g in given {
         let (kind, decl) = match g.name {
             Some(name) => {

@@ -46,7 +46,7 @@ pub(super) fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
     fill_declared_targets(&mut r.out);
     r.flag_run_time_assignments(&files);
     let mut out = r.out;
-    let mut program = Program::new("rapid", files);
+    let mut program = Program::new(crate::DialectRef::new(&super::Rapid), files);
     program.motions = out.motions;
     program.frames = out.frames;
     program.tools = out.tools;
