@@ -3,12 +3,14 @@
 //! The hot loops work on rotation-matrix isometries with the fixed parts of the chain folded
 //! together at model construction, so one FK evaluation is `n` sine/cosine pairs and `n + 1`
 //! 3x4 matrix products, with no heap allocation; the sines and cosines come from `trig`, one
-//! branch-free path for every joint angle.
+//! branch-free path for every joint angle, two joints at a time. The running transform is a
+//! [`ColFrame`] (by columns), in which a joint's and a link's rotations are whole-column
+//! products.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX, Vector3};
 
 use crate::error::{KinematicsError, Result};
-use crate::frame::Frame;
+use crate::frame::{ColFrame, Frame};
 use crate::model::{JointKind, Robot};
 
 /// Chains up to this many joints keep their sines and cosines on the stack.
@@ -54,7 +56,7 @@ impl Robot {
     /// `t = t * M_i(value) * fixed[i + 1]`, with the sparse product where the fixed part is a
     /// rotation about x (every DH model).
     #[inline(always)]
-    fn advance(&self, t: &mut Frame, i: usize, value: f64) {
+    fn advance(&self, t: &mut ColFrame, i: usize, value: f64) {
         let sc = match self.kinds[i] {
             JointKind::Revolute => crate::trig::sin_cos(value + self.offsets[i]),
             JointKind::Prismatic => (0.0, 1.0),
@@ -65,7 +67,7 @@ impl Robot {
     /// [`Robot::advance`] with `(sin, cos)` of the joint angle already computed (unused for a
     /// prismatic joint).
     #[inline(always)]
-    fn advance_with(&self, t: &mut Frame, i: usize, value: f64, (s, c): (f64, f64)) {
+    fn advance_with(&self, t: &mut ColFrame, i: usize, value: f64, (s, c): (f64, f64)) {
         match (self.kinds[i], &self.fixed_x[i + 1]) {
             (JointKind::Revolute, Some(x)) => t.rotate_z_then_x(s, c, x),
             (JointKind::Revolute, None) => {
@@ -80,24 +82,32 @@ impl Robot {
     }
 
     /// The joint angles' sines and cosines, computed before the chain (they do not depend on
-    /// it, so they overlap instead of each waiting for a frame product); `None` for chains
-    /// longer than the stack buffer.
+    /// it, so they overlap instead of each waiting for a frame product), two joints at a time;
+    /// `None` for chains longer than the stack buffer.
     #[inline(always)]
     fn sin_cos_ahead(&self, q: &[f64]) -> Option<[(f64, f64); MAX_STACK_JOINTS]> {
-        if q.len() > MAX_STACK_JOINTS {
+        let n = q.len();
+        if n > MAX_STACK_JOINTS || self.offsets.len() != n {
             return None;
         }
+        let mut angles = [0.0; MAX_STACK_JOINTS];
+        for (a, (v, o)) in angles.iter_mut().zip(q.iter().zip(&self.offsets)) {
+            *a = v + o;
+        }
         let mut sc = [(0.0, 1.0); MAX_STACK_JOINTS];
-        for (i, &value) in q.iter().enumerate() {
-            sc[i] = crate::trig::sin_cos(value + self.offsets[i]);
+        for p in 0..n.div_ceil(2) {
+            let (s, c) = crate::trig::sin_cos2([angles[2 * p], angles[2 * p + 1]]);
+            sc[2 * p] = (s[0], c[0]);
+            sc[2 * p + 1] = (s[1], c[1]);
         }
         Some(sc)
     }
 
+    /// World from flange at `q` (checked), by columns.
     #[inline]
-    fn fk_flange_frame(&self, q: &[f64]) -> Result<Frame> {
+    fn fk_flange_frame(&self, q: &[f64]) -> Result<ColFrame> {
         self.check_joints(q)?;
-        let mut t = self.fixed[0];
+        let mut t = ColFrame::from_rows(&self.fixed[0]);
         match self.sin_cos_ahead(q) {
             Some(sc) => {
                 for (i, &value) in q.iter().enumerate() {
@@ -181,7 +191,8 @@ impl Robot {
     /// are `[v; omega]` (linear velocity first), in m/rad or m/m.
     ///
     /// `jacobian` is resized to `6 x n` only when it has another shape, so a reused buffer makes
-    /// the call allocation-free.
+    /// the call allocation-free. The same as [`Robot::fk_axes_into`] followed by
+    /// [`Robot::complete_jacobian`], bitwise.
     ///
     /// # Errors
     /// Wrong number of joint values or a non-finite value.
@@ -190,33 +201,65 @@ impl Robot {
         q: &[f64],
         jacobian: &mut Matrix6xX<f64>,
     ) -> Result<IsometryMatrix3<f64>> {
+        let tcp = self.fk_axes_into(q, jacobian)?;
+        self.complete_jacobian(&tcp.translation.vector, jacobian);
+        Ok(tcp)
+    }
+
+    /// The TCP pose at `q` (world frame), with the world origin `p_i` and axis `z_i` of each
+    /// joint written into column `i` of `axes` as `[p_i; z_i]`: the FK pass of
+    /// [`Robot::fk_jacobian_into`] without its last step, for a caller that may not need the
+    /// Jacobian at this pose (a closed loop whose check finds the pose within tolerance).
+    /// [`Robot::complete_jacobian`] turns `axes` into the Jacobian.
+    ///
+    /// `axes` is resized to `6 x n` only when it has another shape. Without a tool the flange
+    /// is the TCP as it is, so the pose can differ from [`Robot::fk_matrix`]'s in the sign of a
+    /// zero entry, never in a value.
+    ///
+    /// # Errors
+    /// Wrong number of joint values or a non-finite value.
+    pub fn fk_axes_into(
+        &self,
+        q: &[f64],
+        axes: &mut Matrix6xX<f64>,
+    ) -> Result<IsometryMatrix3<f64>> {
         self.check_joints(q)?;
         let n = q.len();
-        if jacobian.ncols() != n {
-            *jacobian = Matrix6xX::zeros(n);
+        if axes.ncols() != n {
+            *axes = Matrix6xX::zeros(n);
         }
-        let mut t = self.fixed[0];
+        let mut t = ColFrame::from_rows(&self.fixed[0]);
         let sc = self.sin_cos_ahead(q);
-        let cols = jacobian.as_mut_slice();
+        let cols = axes.as_mut_slice();
         for (i, &value) in q.iter().enumerate() {
             // Joint axis and origin (before the motion; neither changes under it, except the
             // origin of a prismatic joint, whose column does not use it). Column-major storage:
             // column i is cols[6i..6i + 6].
             let col = &mut cols[6 * i..6 * i + 6];
-            for r in 0..3 {
-                col[r] = t.m[r][3];
-                col[3 + r] = t.m[r][2];
-            }
+            col[..3].copy_from_slice(&t.c[3]);
+            col[3..].copy_from_slice(&t.c[2]);
             match &sc {
                 Some(sc) => self.advance_with(&mut t, i, value, sc[i]),
                 None => self.advance(&mut t, i, value),
             }
         }
-        let tcp_frame = t.mul(&self.tool);
-        let p_tcp = [tcp_frame.m[0][3], tcp_frame.m[1][3], tcp_frame.m[2][3]];
-        for (i, col) in cols.chunks_exact_mut(6).enumerate().take(n) {
+        // No product with an identity tool (which could only change the sign of a zero).
+        let tcp = if self.tool_is_identity {
+            t
+        } else {
+            t.mul(&self.tool)
+        };
+        Ok(tcp.to_iso())
+    }
+
+    /// The geometric Jacobian (see [`Robot::fk_jacobian_into`]) from the columns `[p_i; z_i]`
+    /// that [`Robot::fk_axes_into`] wrote, at the TCP position `p_tcp` it returned (world
+    /// frame, m), in place.
+    pub fn complete_jacobian(&self, p_tcp: &Vector3<f64>, axes: &mut Matrix6xX<f64>) {
+        let cols = axes.as_mut_slice();
+        for (col, kind) in cols.chunks_exact_mut(6).zip(&self.kinds) {
             let [px, py, pz, zx, zy, zz] = [col[0], col[1], col[2], col[3], col[4], col[5]];
-            match self.kinds[i] {
+            match kind {
                 JointKind::Revolute => {
                     // z x (p_tcp - p)
                     let (dx, dy, dz) = (p_tcp[0] - px, p_tcp[1] - py, p_tcp[2] - pz);
@@ -230,8 +273,6 @@ impl Robot {
                 }
             }
         }
-        let tcp = tcp_frame.to_iso();
-        Ok(tcp)
     }
 
     /// The geometric Jacobian at the TCP in the world frame (allocating; see

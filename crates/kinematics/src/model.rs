@@ -231,6 +231,8 @@ pub struct Robot {
     /// `fixed_x[i]` is `fixed[i]` in the sparse form, when it has that form.
     pub(crate) fixed_x: Vec<Option<XFrame>>,
     pub(crate) tool: Frame,
+    /// `tool` is the identity (the TCP is the flange).
+    pub(crate) tool_is_identity: bool,
     pub(crate) kinds: Vec<JointKind>,
     pub(crate) offsets: Vec<f64>,
     /// [`Robot::reference_manipulability`], computed on first use; cleared by every change of
@@ -332,6 +334,7 @@ impl Robot {
             fixed: Vec::new(),
             fixed_x: Vec::new(),
             tool: Frame::IDENTITY,
+            tool_is_identity: true,
             reference_w: crate::manip::ReferenceCache::default(),
         };
         robot.refold();
@@ -408,6 +411,7 @@ impl Robot {
         self.fixed_x = fixed.iter().map(Frame::as_x_frame).collect();
         self.fixed = fixed;
         self.tool = frame(&self.flange_from_tcp);
+        self.tool_is_identity = self.tool == Frame::IDENTITY;
         self.reference_w = crate::manip::ReferenceCache::default();
     }
 
@@ -698,15 +702,18 @@ impl Robot {
     /// [`KinematicsError::JointCount`] or [`KinematicsError::NonFinite`] naming `q[i]`.
     pub fn check_joints(&self, q: &[f64]) -> Result<()> {
         self.check_len(q.len())?;
-        for (i, v) in q.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(KinematicsError::NonFinite {
-                    field: format!("q[{i}]"),
-                    value: *v,
-                });
-            }
+        // One pass without an early exit (straight-line code on the hot path); the bad index
+        // is looked for only when there is one.
+        if q.iter().fold(true, |ok, v| ok & v.is_finite()) {
+            return Ok(());
         }
-        Ok(())
+        match q.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            Some((i, v)) => Err(KinematicsError::NonFinite {
+                field: format!("q[{i}]"),
+                value: *v,
+            }),
+            None => Ok(()),
+        }
     }
 
     fn check_len(&self, got: usize) -> Result<()> {

@@ -51,6 +51,27 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() >= REDUCTION_LIMIT || x.is_nan() {
         return x.sin_cos();
     }
+    reduced_sin_cos(x)
+}
+
+/// [`sin_cos`] of two arguments, lane by lane: the same operations, so bitwise the same
+/// results, in a form the compiler executes two lanes to an instruction (FK takes the joints'
+/// sines and cosines in pairs).
+#[inline(always)]
+pub(crate) fn sin_cos2(x: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    // NaN fails the comparison as well.
+    if !(x[0].abs() < REDUCTION_LIMIT && x[1].abs() < REDUCTION_LIMIT) {
+        let ((s0, c0), (s1, c1)) = (sin_cos(x[0]), sin_cos(x[1]));
+        return ([s0, s1], [c0, c1]);
+    }
+    let ((s0, c0), (s1, c1)) = (reduced_sin_cos(x[0]), reduced_sin_cos(x[1]));
+    ([s0, s1], [c0, c1])
+}
+
+/// `(sin x, cos x)` for `|x| < REDUCTION_LIMIT`: the reduction and the kernels of the module
+/// docs.
+#[inline(always)]
+fn reduced_sin_cos(x: f64) -> (f64, f64) {
     let shifted = x * TWO_OVER_PI + ROUND_SHIFT;
     let n = shifted - ROUND_SHIFT;
     let quadrant = shifted.to_bits() & 3;
@@ -142,6 +163,22 @@ mod tests {
         assert!(s.is_nan() && c.is_nan());
         let (s, c) = sin_cos(f64::INFINITY);
         assert!(s.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn pairs_are_bitwise_the_single_function() {
+        let mut x = -40.0_f64;
+        while x < 40.0 {
+            for pair in [[x, -0.37 * x], [x, 1e6], [f64::NAN, x]] {
+                let (s, c) = sin_cos2(pair);
+                for k in 0..2 {
+                    let (es, ec) = sin_cos(pair[k]);
+                    assert_eq!(s[k].to_bits(), es.to_bits(), "sin {pair:?}");
+                    assert_eq!(c[k].to_bits(), ec.to_bits(), "cos {pair:?}");
+                }
+            }
+            x += 0.013_7;
+        }
     }
 
     #[test]
