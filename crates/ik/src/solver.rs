@@ -197,6 +197,9 @@ pub struct IterativeSolver<R> {
     /// `J J^T` of `jacobian` and its factor when a caller computed them for it (the tracker's
     /// record); the next step then does not form them again. Cleared by every evaluation.
     pub(crate) prefactor: Option<JjtFactor>,
+    /// `jacobian` holds the joint origins and axes of the last FK pass
+    /// ([`Robot::fk_axes_into`]), not yet the Jacobian: see [`IterativeSolver::evaluate_pose`].
+    axes_only: bool,
 }
 
 /// When an attempt is given up before `max_iterations`: at iteration `k >= window`, if the
@@ -333,6 +336,7 @@ impl<R: StepRule> IterativeSolver<R> {
             best: vec![0.0; n],
             abandon: None,
             prefactor: None,
+            axes_only: false,
         })
     }
 
@@ -428,6 +432,7 @@ impl<R: StepRule> IterativeSolver<R> {
         measure: ErrorMeasure,
     ) -> std::result::Result<bool, KinematicsError> {
         self.prefactor = None;
+        self.axes_only = false;
         let tcp = match measure {
             ErrorMeasure::Geometric => self.robot.fk_jacobian_into(&self.q, &mut self.jacobian),
             ErrorMeasure::RpyDifference => self
@@ -445,6 +450,37 @@ impl<R: StepRule> IterativeSolver<R> {
                 Ok(true)
             }
             Err(other) => Err(other),
+        }
+    }
+
+    /// [`IterativeSolver::evaluate`] as far as the convergence check needs: with the geometric
+    /// error, FK and the joint axes only ([`Robot::fk_axes_into`]), the Jacobian following in
+    /// [`IterativeSolver::complete_jacobian`] when a step is taken; so the last evaluation of a
+    /// converged solve, whose only use is the check, costs no Jacobian.
+    #[inline]
+    fn evaluate_pose(
+        &mut self,
+        measure: ErrorMeasure,
+    ) -> std::result::Result<bool, KinematicsError> {
+        match measure {
+            ErrorMeasure::Geometric => {
+                self.prefactor = None;
+                self.tcp = self.robot.fk_axes_into(&self.q, &mut self.jacobian)?;
+                self.axes_only = true;
+                Ok(false)
+            }
+            ErrorMeasure::RpyDifference => self.evaluate(measure),
+        }
+    }
+
+    /// Finishes the Jacobian of [`IterativeSolver::evaluate_pose`] (nothing to do when it is
+    /// complete already); the same numbers as [`IterativeSolver::evaluate`] gives.
+    #[inline]
+    fn complete_jacobian(&mut self) {
+        if self.axes_only {
+            self.robot
+                .complete_jacobian(&self.tcp.translation.vector, &mut self.jacobian);
+            self.axes_only = false;
         }
     }
 
@@ -488,8 +524,9 @@ impl<R: StepRule> IterativeSolver<R> {
     /// With `mode.keep_best` the best iterate is kept in `self.best` and its errors are
     /// returned (a restart solver wants the best point it saw); without it the last iterate
     /// is the answer (`self.q`, a continuous path follower wants where the joints are).
-    /// On return `self.tcp` (and, unless the RPY rates were undefined or the step diverged,
-    /// `self.jacobian`) belong to `self.q`. Allocation-free.
+    /// On return `self.tcp` belongs to `self.q`, and without `mode.keep_best` (unless the RPY
+    /// rates were undefined or the step diverged) so does `self.jacobian`; with it, the last
+    /// evaluation may have stopped at the joint axes. Allocation-free.
     pub(crate) fn iterate(
         &mut self,
         target: &IsometryMatrix3<f64>,
@@ -505,7 +542,7 @@ impl<R: StepRule> IterativeSolver<R> {
         let mut evaluate = !mode.warm;
         loop {
             let rpy_singular = if evaluate {
-                match self.evaluate(cfg.error_measure) {
+                match self.evaluate_pose(cfg.error_measure) {
                     Ok(s) => s,
                     // q is checked and stays finite, so FK cannot fail otherwise.
                     Err(_) => {
@@ -542,6 +579,7 @@ impl<R: StepRule> IterativeSolver<R> {
                 termination = Termination::Stalled;
                 break;
             }
+            self.complete_jacobian();
             let info = match self.rule_step(target, cfg, e_geo) {
                 Ok(info) => info,
                 Err(stop) => {
@@ -559,6 +597,10 @@ impl<R: StepRule> IterativeSolver<R> {
                 termination = Termination::Stalled;
                 break;
             }
+        }
+        if !mode.keep_best {
+            // A tracker starts its next target from this Jacobian.
+            self.complete_jacobian();
         }
         trace.stats(mode.keep_best, termination)
     }
