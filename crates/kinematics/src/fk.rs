@@ -11,7 +11,7 @@ use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX, Vector3};
 
 use crate::error::{KinematicsError, Result};
 use crate::frame::{ColFrame, Frame};
-use crate::model::{JointKind, Robot};
+use crate::model::{JointKind, Link, Robot};
 
 /// Chains up to this many joints keep their sines and cosines on the stack.
 const MAX_STACK_JOINTS: usize = 8;
@@ -53,30 +53,31 @@ impl Robot {
         Ok(self.fk_flange_frame(q)?.to_iso())
     }
 
-    /// `t = t * M_i(value) * fixed[i + 1]`, with the sparse product where the fixed part is a
-    /// rotation about x (every DH model).
+    /// `t = t * M_i(value) * fixed[i + 1]` for joint `i` (the long-chain path, which takes
+    /// each sine and cosine as it goes).
     #[inline(always)]
     fn advance(&self, t: &mut ColFrame, i: usize, value: f64) {
         let sc = match self.kinds[i] {
             JointKind::Revolute => crate::trig::sin_cos(value + self.offsets[i]),
             JointKind::Prismatic => (0.0, 1.0),
         };
-        self.advance_with(t, i, value, sc);
+        Self::advance_with(t, &self.links[i], value, sc);
     }
 
-    /// [`Robot::advance`] with `(sin, cos)` of the joint angle already computed (unused for a
-    /// prismatic joint).
+    /// `t = t * M(value) * fixed` for the joint and fixed part `link`, with the sparse product
+    /// where the fixed part is a rotation about x (every DH model); `(s, c)` are the sine and
+    /// cosine of a revolute joint's angle `value + offset` (unused for a prismatic joint).
     #[inline(always)]
-    fn advance_with(&self, t: &mut ColFrame, i: usize, value: f64, (s, c): (f64, f64)) {
-        match (self.kinds[i], &self.fixed_x[i + 1]) {
-            (JointKind::Revolute, Some(x)) => t.rotate_z_then_x(s, c, x),
-            (JointKind::Revolute, None) => {
+    fn advance_with(t: &mut ColFrame, link: &Link, value: f64, (s, c): (f64, f64)) {
+        match link {
+            Link::RevoluteX(x) => t.rotate_z_then_x(s, c, x),
+            Link::Revolute(fixed) => {
                 t.rotate_z(s, c);
-                *t = t.mul(&self.fixed[i + 1]);
+                *t = t.mul(fixed);
             }
-            (JointKind::Prismatic, _) => {
-                t.translate_z(value + self.offsets[i]);
-                *t = t.mul(&self.fixed[i + 1]);
+            Link::Prismatic(fixed, offset) => {
+                t.translate_z(value + offset);
+                *t = t.mul(fixed);
             }
         }
     }
@@ -110,8 +111,8 @@ impl Robot {
         let mut t = ColFrame::from_rows(&self.fixed[0]);
         match self.sin_cos_ahead(q) {
             Some(sc) => {
-                for (i, &value) in q.iter().enumerate() {
-                    self.advance_with(&mut t, i, value, sc[i]);
+                for ((link, &value), &sc) in self.links.iter().zip(q).zip(&sc) {
+                    Self::advance_with(&mut t, link, value, sc);
                 }
             }
             None => {
@@ -230,17 +231,26 @@ impl Robot {
         }
         let mut t = ColFrame::from_rows(&self.fixed[0]);
         let sc = self.sin_cos_ahead(q);
-        let cols = axes.as_mut_slice();
-        for (i, &value) in q.iter().enumerate() {
-            // Joint axis and origin (before the motion; neither changes under it, except the
-            // origin of a prismatic joint, whose column does not use it). Column-major storage:
-            // column i is cols[6i..6i + 6].
-            let col = &mut cols[6 * i..6 * i + 6];
+        // Column i (column-major storage: cols[6i..6i + 6]) gets joint i's origin and axis,
+        // before its motion: neither changes under it, except the origin of a prismatic joint,
+        // whose column does not use it.
+        let store = |col: &mut [f64], t: &ColFrame| {
             col[..3].copy_from_slice(&t.c[3]);
             col[3..].copy_from_slice(&t.c[2]);
-            match &sc {
-                Some(sc) => self.advance_with(&mut t, i, value, sc[i]),
-                None => self.advance(&mut t, i, value),
+        };
+        let cols = axes.as_mut_slice().chunks_exact_mut(6);
+        match sc {
+            Some(sc) => {
+                for (((col, link), &value), &sc) in cols.zip(&self.links).zip(q).zip(&sc) {
+                    store(col, &t);
+                    Self::advance_with(&mut t, link, value, sc);
+                }
+            }
+            None => {
+                for (i, (col, &value)) in cols.zip(q).enumerate() {
+                    store(col, &t);
+                    self.advance(&mut t, i, value);
+                }
             }
         }
         // No product with an identity tool (which could only change the sign of a zero).

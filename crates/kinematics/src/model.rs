@@ -211,6 +211,19 @@ pub enum ModelSource {
     Chain,
 }
 
+/// One joint's motion followed by the fixed part of the chain after it, as FK applies them
+/// (`t <- t * M(q) * fixed`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Link {
+    /// A revolute joint whose fixed part is a rotation about x plus a translation (every DH
+    /// link): the sparse product.
+    RevoluteX(XFrame),
+    /// A revolute joint with any fixed part.
+    Revolute(Frame),
+    /// A prismatic joint with its fixed part and its offset, m.
+    Prismatic(Frame, f64),
+}
+
 /// A serial-chain manipulator: joints, base transform (world from base) and tool transform
 /// (flange to TCP).
 ///
@@ -228,8 +241,8 @@ pub struct Robot {
     /// `fixed[0] = world_from_base * before_0`, `fixed[i] = after_{i-1} * before_i`,
     /// `fixed[n] = after_{n-1}`: the chain with the fixed parts folded, for the hot loops.
     pub(crate) fixed: Vec<Frame>,
-    /// `fixed_x[i]` is `fixed[i]` in the sparse form, when it has that form.
-    pub(crate) fixed_x: Vec<Option<XFrame>>,
+    /// `links[i]`: joint `i`'s motion and `fixed[i + 1]`, in the form the FK loop applies.
+    pub(crate) links: Vec<Link>,
     pub(crate) tool: Frame,
     /// `tool` is the identity (the TCP is the flange).
     pub(crate) tool_is_identity: bool,
@@ -332,7 +345,7 @@ impl Robot {
             chain_links: Vec::new(),
             controller: vec![ControllerJoint::IDENTITY; n_joints],
             fixed: Vec::new(),
-            fixed_x: Vec::new(),
+            links: Vec::new(),
             tool: Frame::IDENTITY,
             tool_is_identity: true,
             reference_w: crate::manip::ReferenceCache::default(),
@@ -408,7 +421,13 @@ impl Robot {
             fixed.push(frame(&(self.joints[i - 1].after * self.joints[i].before)));
         }
         fixed.push(frame(&self.joints[n - 1].after));
-        self.fixed_x = fixed.iter().map(Frame::as_x_frame).collect();
+        self.links = (0..n)
+            .map(|i| match (self.kinds[i], fixed[i + 1].as_x_frame()) {
+                (JointKind::Revolute, Some(x)) => Link::RevoluteX(x),
+                (JointKind::Revolute, None) => Link::Revolute(fixed[i + 1]),
+                (JointKind::Prismatic, _) => Link::Prismatic(fixed[i + 1], self.offsets[i]),
+            })
+            .collect();
         self.fixed = fixed;
         self.tool = frame(&self.flange_from_tcp);
         self.tool_is_identity = self.tool == Frame::IDENTITY;
