@@ -19,9 +19,7 @@ pub type Sym6 = [[f64; 6]; 6];
 /// The columns of a `6 x n` Jacobian as six-arrays (the storage is column-major).
 #[inline]
 pub fn columns(j: &Matrix6xX<f64>) -> impl Iterator<Item = &[f64; 6]> {
-    j.as_slice()
-        .chunks_exact(6)
-        .filter_map(|c| <&[f64; 6]>::try_from(c).ok())
+    j.as_slice().as_chunks::<6>().0.iter()
 }
 
 /// The lower triangle of `sum_i w_i j_i j_i^T` over the columns `j_i` of `J`, i.e. `J W^-1 J^T`
@@ -35,14 +33,19 @@ pub fn columns(j: &Matrix6xX<f64>) -> impl Iterator<Item = &[f64; 6]> {
 pub fn jjt_lower(j: &Matrix6xX<f64>, w_inv: Option<&[f64]>) -> Sym6 {
     // acc[r][p] holds a[r][2p..2p + 2] for 2p <= r.
     let mut acc = [[[0.0_f64; 2]; 3]; 6];
-    for (i, c) in columns(j).enumerate() {
-        let w = w_inv.map_or(1.0, |w| w.get(i).copied().unwrap_or(1.0));
-        jjt_row::<0>(&mut acc, c, w * c[0]);
-        jjt_row::<1>(&mut acc, c, w * c[1]);
-        jjt_row::<2>(&mut acc, c, w * c[2]);
-        jjt_row::<3>(&mut acc, c, w * c[3]);
-        jjt_row::<4>(&mut acc, c, w * c[4]);
-        jjt_row::<5>(&mut acc, c, w * c[5]);
+    match w_inv {
+        // Unweighted: the weight 1 is an exact product, so it is left out.
+        None => {
+            for c in columns(j) {
+                jjt_column(&mut acc, c, c);
+            }
+        }
+        Some(w_inv) => {
+            for (i, c) in columns(j).enumerate() {
+                let w = w_inv.get(i).copied().unwrap_or(1.0);
+                jjt_column(&mut acc, c, &c.map(|v| w * v));
+            }
+        }
     }
     let mut out = [[0.0; 6]; 6];
     for (r, row) in out.iter_mut().enumerate() {
@@ -51,6 +54,17 @@ pub fn jjt_lower(j: &Matrix6xX<f64>, w_inv: Option<&[f64]>) -> Sym6 {
         }
     }
     out
+}
+
+/// One column's rank-one update `a += wc c^T` in [`jjt_lower`] (`wc` the weighted column).
+#[inline(always)]
+fn jjt_column(acc: &mut [[[f64; 2]; 3]; 6], c: &[f64; 6], wc: &[f64; 6]) {
+    jjt_row::<0>(acc, c, wc[0]);
+    jjt_row::<1>(acc, c, wc[1]);
+    jjt_row::<2>(acc, c, wc[2]);
+    jjt_row::<3>(acc, c, wc[3]);
+    jjt_row::<4>(acc, c, wc[4]);
+    jjt_row::<5>(acc, c, wc[5]);
 }
 
 /// Row `R` of one column's rank-one update in [`jjt_lower`]: `a[R][k] += cr * c[k]`, two

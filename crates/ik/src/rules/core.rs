@@ -117,13 +117,27 @@ pub(super) fn damped_step(
         Some(p) => p.transpose() * y,
         None => y,
     };
+    let g = [g[0], g[1], g[2], g[3], g[4], g[5]];
+    let dot = |c: &[f64; 6]| {
+        c[0] * g[0] + c[1] * g[1] + c[2] * g[2] + c[3] * g[3] + c[4] * g[4] + c[5] * g[5]
+    };
     let mut finite = true;
-    for (i, (c, d)) in columns(j).zip(dq.iter_mut()).enumerate() {
-        let w_i = w_inv.map_or(1.0, |w| w.get(i).copied().unwrap_or(1.0));
-        let v = w_i
-            * (c[0] * g[0] + c[1] * g[1] + c[2] * g[2] + c[3] * g[3] + c[4] * g[4] + c[5] * g[5]);
-        finite &= v.is_finite();
-        *d = v;
+    match w_inv {
+        // Without joint weights the factor is 1, an exact product, so it is left out.
+        None => {
+            for (c, d) in columns(j).zip(dq.iter_mut()) {
+                let v = dot(c);
+                finite &= v.is_finite();
+                *d = v;
+            }
+        }
+        Some(w) => {
+            for (i, (c, d)) in columns(j).zip(dq.iter_mut()).enumerate() {
+                let v = w.get(i).copied().unwrap_or(1.0) * dot(c);
+                finite &= v.is_finite();
+                *d = v;
+            }
+        }
     }
     if !finite {
         return Err(singular(rule, "the step is not finite"));
