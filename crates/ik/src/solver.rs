@@ -490,24 +490,31 @@ impl<R: StepRule> IterativeSolver<R> {
     fn apply_step(&mut self, policy: JointLimitPolicy) -> (f64, bool) {
         let mut moved = 0.0_f64;
         let mut clamped = false;
-        for k in 0..self.q.len() {
-            let old = self.q[k];
-            let mut v = old + self.dq[k];
-            if !(v >= self.lower[k] && v <= self.upper[k]) {
-                if policy == JointLimitPolicy::WrapThenClamp && self.revolute[k] {
+        let limits = self.lower.iter().zip(&self.upper).zip(&self.revolute);
+        for ((q, &dq), ((&lower, &upper), &revolute)) in self.q.iter_mut().zip(&self.dq).zip(limits)
+        {
+            let old = *q;
+            let mut v = old + dq;
+            if !(v >= lower && v <= upper) {
+                if policy == JointLimitPolicy::WrapThenClamp && revolute {
                     let tau = std::f64::consts::TAU;
-                    if v - tau >= self.lower[k] && v - tau <= self.upper[k] {
+                    if v - tau >= lower && v - tau <= upper {
                         v -= tau;
-                    } else if v + tau >= self.lower[k] && v + tau <= self.upper[k] {
+                    } else if v + tau >= lower && v + tau <= upper {
                         v += tau;
                     }
                 }
-                let c = v.max(self.lower[k]).min(self.upper[k]);
+                let c = v.max(lower).min(upper);
                 clamped |= c != v;
                 v = c;
             }
-            moved = moved.max((v - old).abs());
-            self.q[k] = v;
+            // `max` without its NaN handling: a NaN change fails the comparison and leaves
+            // `moved` as `max` would.
+            let change = (v - old).abs();
+            if change > moved {
+                moved = change;
+            }
+            *q = v;
         }
         (moved, clamped)
     }
