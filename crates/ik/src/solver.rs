@@ -378,11 +378,19 @@ impl<R: StepRule> IterativeSolver<R> {
 
     /// Checks a target and converts it to the rotation-matrix form of the hot loop.
     pub(crate) fn check_target(target: &Isometry3<f64>) -> Result<IsometryMatrix3<f64>> {
-        for (k, v) in target.translation.vector.iter().enumerate() {
-            finite(|| format!("target.translation[{k}]"), *v)?;
-        }
-        for (k, v) in target.rotation.coords.iter().enumerate() {
-            finite(|| format!("target.rotation[{k}]"), *v)?;
+        let values = target
+            .translation
+            .vector
+            .iter()
+            .chain(&target.rotation.coords);
+        // One pass without an early exit for the common case; the loops below name the field.
+        if !values.fold(true, |ok, v| ok & v.is_finite()) {
+            for (k, v) in target.translation.vector.iter().enumerate() {
+                finite(|| format!("target.translation[{k}]"), *v)?;
+            }
+            for (k, v) in target.rotation.coords.iter().enumerate() {
+                finite(|| format!("target.rotation[{k}]"), *v)?;
+            }
         }
         Ok(IsometryMatrix3::from_parts(
             target.translation,
@@ -398,6 +406,14 @@ impl<R: StepRule> IterativeSolver<R> {
                 expected: n,
                 got: seed.len(),
             });
+        }
+        // One pass without an early exit for the common case (every value finite and within
+        // its limits); the loop below names the first that is not.
+        let limits = self.lower.iter().zip(&self.upper);
+        if seed.iter().zip(limits).fold(true, |ok, (v, (l, u))| {
+            ok & v.is_finite() & (v >= l) & (v <= u)
+        }) {
+            return Ok(());
         }
         for (k, v) in seed.iter().enumerate() {
             finite(|| format!("seed[{k}]"), *v)?;
