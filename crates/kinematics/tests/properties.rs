@@ -75,6 +75,40 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     #[test]
+    fn the_fk_pass_gives_the_pose_and_joint_axes_and_completes_to_the_jacobian(
+        robot_idx in 0..4usize,
+        unit in arb_unit(7),
+        with_tool in any::<bool>(),
+    ) {
+        let mut robot = builtin(ROBOTS[robot_idx]).unwrap();
+        if with_tool {
+            robot = robot.with_tool(pose_from_xyzrpy([0.01, -0.02, 0.1, 0.1, -0.2, 0.3])).unwrap();
+        }
+        let q = joints_within_limits(&robot, &unit[..robot.n_joints()]);
+        let mut axes = Matrix6xX::zeros(0);
+        let tcp = robot.fk_axes_into(&q, &mut axes).unwrap();
+        // The same values as FK (without a tool a zero may differ in sign, which == ignores).
+        prop_assert_eq!(tcp.to_homogeneous(), robot.fk_matrix(&q).unwrap().to_homogeneous());
+        // Column i: joint i's origin and axis, recomputed from the joints' own transforms.
+        let mut before_motion = *robot.base();
+        for (i, joint) in robot.joints().iter().enumerate() {
+            before_motion *= joint.before;
+            let p = before_motion.translation.vector;
+            let z = before_motion.rotation * Vector3::z();
+            let col = axes.column(i);
+            let err = (col.fixed_rows::<3>(0) - p).norm() + (col.fixed_rows::<3>(3) - z).norm();
+            prop_assert!(err < 1e-12, "{}: joint {i}: {err:e}", robot.name());
+            let motion = match joint.kind {
+                JointKind::Revolute => Isometry3::rotation(Vector3::z() * (q[i] + joint.offset)),
+                JointKind::Prismatic => Isometry3::translation(0.0, 0.0, q[i] + joint.offset),
+            };
+            before_motion = before_motion * motion * joint.after;
+        }
+        robot.complete_jacobian(&tcp.translation.vector, &mut axes);
+        prop_assert_eq!(axes, robot.jacobian(&q).unwrap());
+    }
+
+    #[test]
     fn geometric_jacobian_matches_finite_differences(robot_idx in 0..4usize, unit in arb_unit(7)) {
         let robot = builtin(ROBOTS[robot_idx]).unwrap()
             .with_tool(pose_from_xyzrpy([0.01, -0.02, 0.1, 0.1, -0.2, 0.3])).unwrap();
