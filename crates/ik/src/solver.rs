@@ -197,6 +197,9 @@ pub struct IterativeSolver<R> {
     /// `J J^T` of `jacobian` and its factor when a caller computed them for it (the tracker's
     /// record); the next step then does not form them again. Cleared by every evaluation.
     pub(crate) prefactor: Option<JjtFactor>,
+    /// `jacobian` holds the joint origins and axes of the last FK pass
+    /// ([`Robot::fk_axes_into`]), not yet the Jacobian: see [`IterativeSolver::evaluate_pose`].
+    axes_only: bool,
 }
 
 /// When an attempt is given up before `max_iterations`: at iteration `k >= window`, if the
@@ -333,6 +336,7 @@ impl<R: StepRule> IterativeSolver<R> {
             best: vec![0.0; n],
             abandon: None,
             prefactor: None,
+            axes_only: false,
         })
     }
 
@@ -374,11 +378,19 @@ impl<R: StepRule> IterativeSolver<R> {
 
     /// Checks a target and converts it to the rotation-matrix form of the hot loop.
     pub(crate) fn check_target(target: &Isometry3<f64>) -> Result<IsometryMatrix3<f64>> {
-        for (k, v) in target.translation.vector.iter().enumerate() {
-            finite(|| format!("target.translation[{k}]"), *v)?;
-        }
-        for (k, v) in target.rotation.coords.iter().enumerate() {
-            finite(|| format!("target.rotation[{k}]"), *v)?;
+        let values = target
+            .translation
+            .vector
+            .iter()
+            .chain(&target.rotation.coords);
+        // One pass without an early exit for the common case; the loops below name the field.
+        if !values.fold(true, |ok, v| ok & v.is_finite()) {
+            for (k, v) in target.translation.vector.iter().enumerate() {
+                finite(|| format!("target.translation[{k}]"), *v)?;
+            }
+            for (k, v) in target.rotation.coords.iter().enumerate() {
+                finite(|| format!("target.rotation[{k}]"), *v)?;
+            }
         }
         Ok(IsometryMatrix3::from_parts(
             target.translation,
@@ -394,6 +406,14 @@ impl<R: StepRule> IterativeSolver<R> {
                 expected: n,
                 got: seed.len(),
             });
+        }
+        // One pass without an early exit for the common case (every value finite and within
+        // its limits); the loop below names the first that is not.
+        let limits = self.lower.iter().zip(&self.upper);
+        if seed.iter().zip(limits).fold(true, |ok, (v, (l, u))| {
+            ok & v.is_finite() & (v >= l) & (v <= u)
+        }) {
+            return Ok(());
         }
         for (k, v) in seed.iter().enumerate() {
             finite(|| format!("seed[{k}]"), *v)?;
@@ -428,6 +448,7 @@ impl<R: StepRule> IterativeSolver<R> {
         measure: ErrorMeasure,
     ) -> std::result::Result<bool, KinematicsError> {
         self.prefactor = None;
+        self.axes_only = false;
         let tcp = match measure {
             ErrorMeasure::Geometric => self.robot.fk_jacobian_into(&self.q, &mut self.jacobian),
             ErrorMeasure::RpyDifference => self
@@ -448,30 +469,68 @@ impl<R: StepRule> IterativeSolver<R> {
         }
     }
 
+    /// [`IterativeSolver::evaluate`] as far as the convergence check needs: with the geometric
+    /// error, FK and the joint axes only ([`Robot::fk_axes_into`]), the Jacobian following in
+    /// [`IterativeSolver::complete_jacobian`] when a step is taken; so the last evaluation of a
+    /// converged solve, whose only use is the check, costs no Jacobian.
+    #[inline]
+    fn evaluate_pose(
+        &mut self,
+        measure: ErrorMeasure,
+    ) -> std::result::Result<bool, KinematicsError> {
+        match measure {
+            ErrorMeasure::Geometric => {
+                self.prefactor = None;
+                self.tcp = self.robot.fk_axes_into(&self.q, &mut self.jacobian)?;
+                self.axes_only = true;
+                Ok(false)
+            }
+            ErrorMeasure::RpyDifference => self.evaluate(measure),
+        }
+    }
+
+    /// Finishes the Jacobian of [`IterativeSolver::evaluate_pose`] (nothing to do when it is
+    /// complete already); the same numbers as [`IterativeSolver::evaluate`] gives.
+    #[inline]
+    fn complete_jacobian(&mut self) {
+        if self.axes_only {
+            self.robot
+                .complete_jacobian(&self.tcp.translation.vector, &mut self.jacobian);
+            self.axes_only = false;
+        }
+    }
+
     /// `q <- limits(q + dq)` under `policy`; returns the largest joint change and whether a
     /// joint was clamped at a limit.
     #[inline]
     fn apply_step(&mut self, policy: JointLimitPolicy) -> (f64, bool) {
         let mut moved = 0.0_f64;
         let mut clamped = false;
-        for k in 0..self.q.len() {
-            let old = self.q[k];
-            let mut v = old + self.dq[k];
-            if !(v >= self.lower[k] && v <= self.upper[k]) {
-                if policy == JointLimitPolicy::WrapThenClamp && self.revolute[k] {
+        let limits = self.lower.iter().zip(&self.upper).zip(&self.revolute);
+        for ((q, &dq), ((&lower, &upper), &revolute)) in self.q.iter_mut().zip(&self.dq).zip(limits)
+        {
+            let old = *q;
+            let mut v = old + dq;
+            if !(v >= lower && v <= upper) {
+                if policy == JointLimitPolicy::WrapThenClamp && revolute {
                     let tau = std::f64::consts::TAU;
-                    if v - tau >= self.lower[k] && v - tau <= self.upper[k] {
+                    if v - tau >= lower && v - tau <= upper {
                         v -= tau;
-                    } else if v + tau >= self.lower[k] && v + tau <= self.upper[k] {
+                    } else if v + tau >= lower && v + tau <= upper {
                         v += tau;
                     }
                 }
-                let c = v.max(self.lower[k]).min(self.upper[k]);
+                let c = v.max(lower).min(upper);
                 clamped |= c != v;
                 v = c;
             }
-            moved = moved.max((v - old).abs());
-            self.q[k] = v;
+            // `max` without its NaN handling: a NaN change fails the comparison and leaves
+            // `moved` as `max` would.
+            let change = (v - old).abs();
+            if change > moved {
+                moved = change;
+            }
+            *q = v;
         }
         (moved, clamped)
     }
@@ -488,8 +547,9 @@ impl<R: StepRule> IterativeSolver<R> {
     /// With `mode.keep_best` the best iterate is kept in `self.best` and its errors are
     /// returned (a restart solver wants the best point it saw); without it the last iterate
     /// is the answer (`self.q`, a continuous path follower wants where the joints are).
-    /// On return `self.tcp` (and, unless the RPY rates were undefined or the step diverged,
-    /// `self.jacobian`) belong to `self.q`. Allocation-free.
+    /// On return `self.tcp` belongs to `self.q`, and without `mode.keep_best` (unless the RPY
+    /// rates were undefined or the step diverged) so does `self.jacobian`; with it, the last
+    /// evaluation may have stopped at the joint axes. Allocation-free.
     pub(crate) fn iterate(
         &mut self,
         target: &IsometryMatrix3<f64>,
@@ -505,7 +565,7 @@ impl<R: StepRule> IterativeSolver<R> {
         let mut evaluate = !mode.warm;
         loop {
             let rpy_singular = if evaluate {
-                match self.evaluate(cfg.error_measure) {
+                match self.evaluate_pose(cfg.error_measure) {
                     Ok(s) => s,
                     // q is checked and stays finite, so FK cannot fail otherwise.
                     Err(_) => {
@@ -542,6 +602,7 @@ impl<R: StepRule> IterativeSolver<R> {
                 termination = Termination::Stalled;
                 break;
             }
+            self.complete_jacobian();
             let info = match self.rule_step(target, cfg, e_geo) {
                 Ok(info) => info,
                 Err(stop) => {
@@ -559,6 +620,10 @@ impl<R: StepRule> IterativeSolver<R> {
                 termination = Termination::Stalled;
                 break;
             }
+        }
+        if !mode.keep_best {
+            // A tracker starts its next target from this Jacobian.
+            self.complete_jacobian();
         }
         trace.stats(mode.keep_best, termination)
     }
