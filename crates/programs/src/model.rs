@@ -282,8 +282,9 @@ pub struct JointTarget {
 pub enum Target {
     /// A TCP pose in a frame.
     Cartesian(Box<CartesianTarget>),
-    /// Joint values.
-    Joints(JointTarget),
+    /// Joint values. Boxed, as the Cartesian target is: inline, every motion would hold two
+    /// joint targets' worth of bytes (its target and its via point) whatever its kind.
+    Joints(Box<JointTarget>),
     /// Nothing the program states (`PTP $AXIS_ACT`, `movej(get_actual_joint_positions())`):
     /// the text as written.
     Unknown(String),

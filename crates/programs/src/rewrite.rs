@@ -13,7 +13,7 @@
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use robocal_kinematics::pose::{AngleUnit, LengthUnit, PoseConvention, vector_from_pose};
 
-use crate::error::{ProgramError, Result};
+use crate::error::{Location, ProgramError, Result};
 use crate::model::{NumberField, PoseEncoding, Program, Span};
 
 /// Most decimals ever written for one number.
@@ -242,11 +242,108 @@ pub fn canonical(q: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
     }
 }
 
+/// A [`NumberEdit`] as a correction keeps it until the files are rewritten: the byte range
+/// in 32 bits and no line or column (24 bytes instead of 64; a correction of a
+/// 100,000-motion program holds some 700,000 of them). The line and column of an error are
+/// found again from the file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PackedEdit {
+    /// The new value, in the file's unit.
+    value: f64,
+    /// Index into [`Program::files`].
+    file: u32,
+    /// Byte offset of the number's first byte.
+    byte_start: u32,
+    /// Byte offset after the number's last byte.
+    byte_end: u32,
+    /// Decimals to print.
+    decimals: u16,
+}
+
+impl PackedEdit {
+    /// `edit` packed; `None` when its file index or byte range does not fit in 32 bits (a
+    /// file larger than 4 GiB, far beyond [`crate::model::MAX_FILE_BYTES`]).
+    pub(crate) fn new(edit: &NumberEdit) -> Option<PackedEdit> {
+        Some(PackedEdit {
+            value: edit.value,
+            file: u32::try_from(edit.span.file).ok()?,
+            byte_start: u32::try_from(edit.span.byte_start).ok()?,
+            byte_end: u32::try_from(edit.span.byte_end).ok()?,
+            decimals: edit.decimals,
+        })
+    }
+
+    /// Whether it edits the number at `span`.
+    pub(crate) fn is_at(&self, span: &Span) -> bool {
+        (self.file as usize, self.byte_start as usize, self.byte_end as usize)
+            == (span.file, span.byte_start, span.byte_end)
+    }
+}
+
+/// One edit of [`apply_edits`], by reference: a number (its text is formatted when it is
+/// written, not kept) or raw bytes.
+#[derive(Clone, Copy)]
+enum Replacement<'a> {
+    Number(&'a NumberEdit),
+    Packed(&'a PackedEdit),
+    Bytes(&'a ByteEdit),
+}
+
+impl Replacement<'_> {
+    /// File index and byte range of the replaced bytes.
+    fn range(&self) -> (usize, usize, usize) {
+        match self {
+            Replacement::Number(NumberEdit { span, .. }) | Replacement::Bytes(ByteEdit { span, .. }) => {
+                (span.file, span.byte_start, span.byte_end)
+            }
+            Replacement::Packed(e) => (e.file as usize, e.byte_start as usize, e.byte_end as usize),
+        }
+    }
+
+    /// The bytes written in place of [`Replacement::range`].
+    fn text(&self) -> std::borrow::Cow<'_, [u8]> {
+        match self {
+            Replacement::Number(e) => format_number(e.value, e.decimals).into_bytes().into(),
+            Replacement::Packed(e) => format_number(e.value, e.decimals).into_bytes().into(),
+            Replacement::Bytes(e) => e.text.as_slice().into(),
+        }
+    }
+
+    /// Where the replaced bytes start, for an error message.
+    fn location(&self, program: &Program) -> Location {
+        match self {
+            Replacement::Number(NumberEdit { span, .. }) | Replacement::Bytes(ByteEdit { span, .. }) => {
+                program.span_location(span)
+            }
+            Replacement::Packed(e) => match program.files.get(e.file as usize) {
+                Some(f) => f.location(e.byte_start as usize),
+                None => program.line_location(e.file as usize, 1),
+            },
+        }
+    }
+
+    /// The order edits are applied in: file, byte range, then text (which only two edits of
+    /// the same bytes need, so only they format theirs).
+    fn order(&self, other: &Replacement<'_>) -> std::cmp::Ordering {
+        self.range()
+            .cmp(&other.range())
+            .then_with(|| self.text().cmp(&other.text()))
+    }
+
+    /// Whether both replace the same bytes by the same text (a named target used by several
+    /// motions: applied once).
+    fn same(&self, other: &Replacement<'_>) -> bool {
+        self.range() == other.range() && self.text() == other.text()
+    }
+}
+
 /// Apply `numbers` and `bytes` edits to the program's files; returns every file's new bytes
 /// (in [`Program::files`] order; a file without edits is returned unchanged).
 ///
 /// Edits of the same span with the same new text are merged (a named target used by several
-/// motions); different texts for one span, or overlapping spans, are an error.
+/// motions); different texts for one span, or overlapping spans, are an error. The edits are
+/// sorted by reference and each number is formatted as it is written, so the only memory
+/// besides the new bytes is one reference per edit.
 ///
 /// # Errors
 /// [`ProgramError::ConflictingEdit`].
@@ -255,54 +352,105 @@ pub fn apply_edits(
     numbers: &[NumberEdit],
     bytes: &[ByteEdit],
 ) -> Result<Vec<Vec<u8>>> {
-    let mut all: Vec<(Span, Vec<u8>)> = numbers
+    let mut all: Vec<Replacement<'_>> = numbers
         .iter()
-        .map(|e| (e.span, format_number(e.value, e.decimals).into_bytes()))
-        .chain(bytes.iter().map(|e| (e.span, e.text.clone())))
+        .map(Replacement::Number)
+        .chain(bytes.iter().map(Replacement::Bytes))
         .collect();
-    all.sort_unstable_by(|(a, ta), (b, tb)| {
-        (a.file, a.byte_start, a.byte_end, ta).cmp(&(b.file, b.byte_start, b.byte_end, tb))
+    all.sort_unstable_by(|a, b| a.order(b));
+    splice(program, all.into_iter())
+}
+
+/// [`apply_edits`] with the number edits packed ([`PackedEdit`]), as the correction keeps
+/// them. Both lists are sorted in place and merged as they are written, so nothing but the
+/// new bytes is allocated.
+///
+/// # Errors
+/// As [`apply_edits`].
+pub(crate) fn apply_packed_edits(
+    program: &Program,
+    numbers: &mut [PackedEdit],
+    bytes: &mut [ByteEdit],
+) -> Result<Vec<Vec<u8>>> {
+    numbers.sort_unstable_by(|a, b| Replacement::Packed(a).order(&Replacement::Packed(b)));
+    bytes.sort_unstable_by(|a, b| Replacement::Bytes(a).order(&Replacement::Bytes(b)));
+    let mut numbers = numbers.iter().map(Replacement::Packed).peekable();
+    let mut bytes = bytes.iter().map(Replacement::Bytes).peekable();
+    // The two sorted lists in one order (a number first on a tie, as a stable sort of both
+    // would put it).
+    let merged = std::iter::from_fn(move || match (numbers.peek(), bytes.peek()) {
+        (Some(n), Some(b)) if b.order(n).is_lt() => bytes.next(),
+        (Some(_), _) => numbers.next(),
+        (None, _) => bytes.next(),
     });
-    all.dedup();
-    for w in all.windows(2) {
-        let (a, b) = (&w[0], &w[1]);
-        if a.0.file == b.0.file && b.0.byte_start < a.0.byte_end {
-            let why = if a.0 == b.0 {
-                format!(
-                    "this number would be written as both {} and {} (a named target used with \
-                     different frames or tools); declare one target per use",
-                    String::from_utf8_lossy(&a.1),
-                    String::from_utf8_lossy(&b.1)
-                )
-            } else {
-                "two edits overlap".to_string()
-            };
-            return Err(ProgramError::ConflictingEdit {
-                at: program.span_location(&b.0),
-                reason: why,
-            });
-        }
-    }
+    splice(program, merged)
+}
+
+/// The files of `program` with the edits `sorted` (in [`Replacement::order`]) spliced in:
+/// equal edits are applied once; the same bytes written with two texts, or two edits that
+/// share bytes, are an error at the first such pair.
+fn splice<'a>(
+    program: &Program,
+    sorted: impl Iterator<Item = Replacement<'a>>,
+) -> Result<Vec<Vec<u8>>> {
+    let mut prev: Option<Replacement<'a>> = None;
+    let mut it = sorted
+        .filter_map(|r| match prev {
+            Some(p) if p.same(&r) => None,
+            _ => {
+                let checked = match prev {
+                    Some(p) => check_overlap(program, &p, &r).map(|()| r),
+                    None => Ok(r),
+                };
+                prev = Some(r);
+                Some(checked)
+            }
+        })
+        .peekable();
     let mut out = Vec::with_capacity(program.files.len());
-    let mut it = all.iter().peekable();
     for (fi, file) in program.files.iter().enumerate() {
         let mut buf = Vec::with_capacity(file.bytes.len() + 64);
         let mut pos = 0;
-        while let Some((span, text)) = it.peek() {
-            if span.file != fi {
-                break;
-            }
-            let end = span.byte_end.min(file.bytes.len());
-            let start = span.byte_start.min(end);
+        while let Some(edit) = it.next_if(|e| e.as_ref().map_or(true, |e| e.range().0 == fi)) {
+            let edit = edit?;
+            let (_, byte_start, byte_end) = edit.range();
+            let end = byte_end.min(file.bytes.len());
+            let start = byte_start.min(end);
             buf.extend_from_slice(&file.bytes[pos.min(start)..start]);
-            buf.extend_from_slice(text);
+            buf.extend_from_slice(&edit.text());
             pos = end;
-            it.next();
         }
         buf.extend_from_slice(&file.bytes[pos.min(file.bytes.len())..]);
         out.push(buf);
     }
+    // Edits of no file are not applied, but still checked.
+    for edit in it {
+        edit?;
+    }
     Ok(out)
+}
+
+/// The error for two consecutive, different edits `a` then `b` (sorted) that overlap: the
+/// same span written with two texts, or two spans that share bytes.
+fn check_overlap(program: &Program, a: &Replacement<'_>, b: &Replacement<'_>) -> Result<()> {
+    let (ra, rb) = (a.range(), b.range());
+    if ra.0 != rb.0 || rb.1 >= ra.2 {
+        return Ok(());
+    }
+    let why = if ra == rb {
+        format!(
+            "this number would be written as both {} and {} (a named target used with \
+             different frames or tools); declare one target per use",
+            String::from_utf8_lossy(&a.text()),
+            String::from_utf8_lossy(&b.text())
+        )
+    } else {
+        "two edits overlap".to_string()
+    };
+    Err(ProgramError::ConflictingEdit {
+        at: b.location(program),
+        reason: why,
+    })
 }
 
 #[cfg(test)]

@@ -552,14 +552,14 @@ impl<'a> Parser<'a> {
                 self.reference.clone(),
             )),
             Arg::List(f) if !f.is_empty() => Some((
-                Target::Joints(Self::joints(f.clone(), None, file, line)),
+                Target::Joints(Box::new(Self::joints(f.clone(), None, file, line))),
                 None,
             )),
             Arg::Name(n, at) => match self.vars.get(n) {
                 Some(Var::Pose(t, _)) => {
                     Some((Target::Cartesian(t.clone()), self.reference.clone()))
                 }
-                Some(Var::Joints(j)) => Some((Target::Joints(j.clone()), None)),
+                Some(Var::Joints(j)) => Some((Target::Joints(Box::new(j.clone())), None)),
                 Some(Var::Computed) => Some((Target::Unknown(n.clone()), None)),
                 None => {
                     return Err(ProgramError::Undeclared {

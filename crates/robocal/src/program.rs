@@ -236,6 +236,15 @@ impl ProgramPath {
         }
     }
 
+    /// Frees [`ProgramPath::path_motions`] (about 300 bytes a motion) once the joint targets
+    /// are commanded ([`ProgramPath::command_joint_targets`],
+    /// [`ProgramPath::first_joint_target`]): the check and its report need only the path,
+    /// [`ProgramPath::motions`] and [`ProgramPath::waypoint_motion`]. Afterwards those two
+    /// methods find no joint target.
+    pub fn release_path_motions(&mut self) {
+        self.path_motions = Vec::new();
+    }
+
     /// For every waypoint, the name of its motion ([`MotionRef::label`]); an arc's samples
     /// carry their motion's name.
     pub fn waypoint_labels(&self) -> Vec<String> {

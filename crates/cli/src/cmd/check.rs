@@ -512,6 +512,9 @@ fn run_program(
     // samples are recorded.
     drop(program);
     let start = corrected_or_commanded(&mut path, &robot, args.transform.as_deref(), start)?;
+    // The base-frame motions were needed only for the joint targets: they go before the
+    // branch search records its samples.
+    path.release_path_motions();
     let source = file.display().to_string();
     let params = args.check.params(cell_w0, &robot)?;
     let rule = args.check.rule(&params)?;

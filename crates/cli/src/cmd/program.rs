@@ -556,7 +556,7 @@ fn transform(args: TransformArgs) -> Result<ExitCode> {
         frames: &frames,
         robot: robot.as_ref(),
     };
-    let corrected = if scope == Scope::All && !args.prefer_given {
+    let mut corrected = if scope == Scope::All && !args.prefer_given {
         correct(&program, mode, input)?
     } else {
         let options = CorrectionOptions {
@@ -566,12 +566,16 @@ fn transform(args: TransformArgs) -> Result<ExitCode> {
         };
         correct_motions(&program, mode, input, &options, &[])?
     };
+    // The corrected bytes move into the output set (only the names are printed later): a
+    // copy would hold every file twice.
     let mut set = OutputSet::default();
-    for f in &corrected.files {
-        set.files.push((f.file_name.clone(), f.bytes.clone()));
+    for f in &mut corrected.files {
+        set.files
+            .push((f.file_name.clone(), std::mem::take(&mut f.bytes)));
     }
     set.write_atomically(&args.out)
         .with_context(|| format!("writing the corrected program to {}", args.out.display()))?;
+    drop(set);
     let code = if corrected.fully_corrected() {
         ExitCode::SUCCESS
     } else {

@@ -34,7 +34,7 @@ pub(super) fn frame_mode(
         if !e.is_empty() {
             ctx.changed += 1;
         }
-        ctx.edits.extend(e);
+        ctx.add_edits(e)?;
     }
     for (i, m) in program.motions.iter().enumerate() {
         let v = frame_verdict(ctx, i, m, &scope[i], verdicts);

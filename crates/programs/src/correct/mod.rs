@@ -49,7 +49,7 @@ use scope::{in_scope, is_cartesian, work_object};
 
 use crate::error::{ProgramError, Result};
 use crate::model::{FrameRef, Program, Target};
-use crate::rewrite::{ByteEdit, NumberEdit, apply_edits};
+use crate::rewrite::{ByteEdit, NumberEdit, PackedEdit, apply_packed_edits};
 
 /// How a correction is applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -342,10 +342,29 @@ struct Ctx<'a> {
     strict: bool,
     /// The caller's frames before the program's declarations.
     prefer_given: bool,
-    edits: Vec<NumberEdit>,
+    /// The number edits so far, packed (a 100,000-motion program has some 700,000).
+    edits: Vec<PackedEdit>,
     byte_edits: Vec<ByteEdit>,
     notes: Vec<Note>,
     changed: usize,
+}
+
+impl Ctx<'_> {
+    /// Keeps `edits` (packed) for the rewrite at the end.
+    ///
+    /// # Errors
+    /// [`ProgramError::InvalidInput`] for an edit beyond 4 GiB into its file.
+    fn add_edits(&mut self, edits: Vec<NumberEdit>) -> Result<()> {
+        self.edits.reserve(edits.len());
+        for e in &edits {
+            let packed = PackedEdit::new(e).ok_or_else(|| ProgramError::InvalidInput {
+                field: self.program.span_location(&e.span).to_string(),
+                reason: "a number more than 4 GiB into its file cannot be rewritten".into(),
+            })?;
+            self.edits.push(packed);
+        }
+        Ok(())
+    }
 }
 
 /// Largest miss (m) an unrotated constant offset may cause before its motion is not
@@ -545,11 +564,9 @@ fn run(
         Mode::Frame => frame::frame_mode(&mut ctx, &scope, &mut verdicts)?,
     }
     shared_targets(program, &ctx.edits, &mut verdicts);
-    // A named target used by several motions is corrected once and noted once.
-    let mut seen = std::collections::HashSet::new();
-    ctx.notes
-        .retain(|n| seen.insert((n.file.clone(), n.line, n.message.clone())));
-    let bytes = apply_edits(program, &ctx.edits, &ctx.byte_edits)?;
+    dedup_notes(&mut ctx.notes);
+    let bytes = apply_packed_edits(program, &mut ctx.edits, &mut ctx.byte_edits)?;
+    drop((ctx.edits, ctx.byte_edits));
     let files = program
         .files
         .iter()
@@ -569,6 +586,20 @@ fn run(
         motions: motion_verdicts(program, verdicts),
         work_object: wo.map(|w| w.unwrap_or_else(|| "base".into())),
     })
+}
+
+/// Keeps the first of equal notes (a named target used by several motions is corrected once
+/// and noted once), comparing them by reference rather than by copies.
+fn dedup_notes(notes: &mut Vec<Note>) {
+    let keep: Vec<bool> = {
+        let mut seen = std::collections::HashSet::with_capacity(notes.len());
+        notes
+            .iter()
+            .map(|n| seen.insert((n.file.as_str(), n.line, n.message.as_str())))
+            .collect()
+    };
+    let mut keep = keep.into_iter();
+    notes.retain(|_| keep.next().unwrap_or(true));
 }
 
 /// The verdicts of the motions as [`Corrected::motions`] lists them: with the motion's
@@ -632,7 +663,7 @@ fn increment_start(
 
 /// A motion that is not corrected (or out of scope) but whose named target is rewritten for
 /// another motion moves all the same: its verdict says so.
-fn shared_targets(program: &Program, edits: &[NumberEdit], verdicts: &mut [(Verdict, String)]) {
+fn shared_targets(program: &Program, edits: &[PackedEdit], verdicts: &mut [(Verdict, String)]) {
     let edited = |t: &Target| -> bool {
         let fields = match t {
             Target::Cartesian(c) if c.name.is_some() => &c.fields,
@@ -641,7 +672,7 @@ fn shared_targets(program: &Program, edits: &[NumberEdit], verdicts: &mut [(Verd
         };
         fields
             .iter()
-            .any(|f| edits.iter().any(|e| e.span == f.span))
+            .any(|f| edits.iter().any(|e| e.is_at(&f.span)))
     };
     for (m, v) in program.motions.iter().zip(verdicts.iter_mut()) {
         if v.0 == Verdict::Corrected || v.0 == Verdict::CorrectedThroughFrame {

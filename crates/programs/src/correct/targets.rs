@@ -245,7 +245,7 @@ impl Ctx<'_> {
                 self.note(at, format!("{name}: {message}"));
             }
         }
-        self.edits.extend(e);
+        self.add_edits(e)?;
         Ok(Ok(()))
     }
 
@@ -297,7 +297,7 @@ impl Ctx<'_> {
         if !edits.is_empty() {
             self.changed += 1;
         }
-        self.edits.extend(edits);
+        self.add_edits(edits)?;
         Ok(Ok(()))
     }
 
@@ -375,7 +375,7 @@ impl Ctx<'_> {
         if !e.is_empty() {
             self.changed += 1;
         }
-        self.edits.extend(e);
+        self.add_edits(e)?;
         Ok(Ok(()))
     }
 

@@ -543,14 +543,14 @@ impl<'a> EntryReader<'a> {
             .iter()
             .map(|(_, t)| self.number(t))
             .collect::<Result<Vec<_>>>()?;
-        Ok(Target::Joints(JointTarget {
+        Ok(Target::Joints(Box::new(JointTarget {
             joints: fields.iter().map(|f| f.value.to_radians()).collect(),
             unit: AngleUnit::Deg,
             fields,
             name: Some(name.to_string()),
             decl_line: head.line,
             decl_file: self.index,
-        }))
+        })))
     }
 
     /// The Cartesian target of entry `name` from its X..R fields and configuration.

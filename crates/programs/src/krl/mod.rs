@@ -307,7 +307,7 @@ impl<'a> Parser<'a> {
             let is_axis =
                 matches!(agg.kind.as_deref(), Some("AXIS" | "E6AXIS")) || agg.num("A1").is_some();
             return Ok(if is_axis {
-                axis(&agg, None, fi, line).map(Target::Joints)
+                axis(&agg, None, fi, line).map(|j| Target::Joints(Box::new(j)))
             } else {
                 cartesian(&agg, None, fi, line).map(|t| Target::Cartesian(Box::new(t)))
             });
@@ -326,7 +326,7 @@ impl<'a> Parser<'a> {
         }
         match self.decls.get(&upper) {
             Some(Decl::Pose(t)) => Ok(Some(Target::Cartesian(t.clone()))),
-            Some(Decl::Axis(j)) => Ok(Some(Target::Joints(j.clone()))),
+            Some(Decl::Axis(j)) => Ok(Some(Target::Joints(Box::new(j.clone())))),
             Some(Decl::NoValue) => Ok(Some(Target::Unknown(name.to_string()))),
             Some(_) => Ok(None),
             None if is_home(&upper) => Ok(Some(Target::Unknown(name.to_string()))),

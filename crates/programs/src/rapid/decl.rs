@@ -180,11 +180,11 @@ impl Declared<'_, '_> {
     fn tooldata(self, node: &Node, out: &mut Collected) -> Result<()> {
         let (ctx, name, line) = (self.ctx, &self.name, self.line);
         let what = format!("tooldata {name} [robhold,[[x,y,z],[q1,q2,q3,q4]],[mass,..]]");
-        let Some(items) = parts(ctx, node, 3, &what)? else {
+        let Some(items) = parts(ctx, node, 3, &|| what.clone())? else {
             self.opaque(out, true);
             return Ok(());
         };
-        let Some(tframe) = parts(ctx, &items[1], 2, &format!("the tframe of tooldata {name}"))?
+        let Some(tframe) = parts(ctx, &items[1], 2, &|| format!("the tframe of tooldata {name}"))?
         else {
             self.opaque(out, true);
             return Ok(());
@@ -192,7 +192,7 @@ impl Declared<'_, '_> {
         let robhold = bool_node(ctx, &items[0]);
         match (
             robhold,
-            pose_node(ctx, &tframe[0], &tframe[1], &format!("tooldata {name}"))?,
+            pose_node(ctx, &tframe[0], &tframe[1], &|| format!("tooldata {name}"))?,
         ) {
             (Some(true), Some((pose, fields))) => {
                 out.tools.push(PoseDecl {
@@ -221,12 +221,12 @@ impl Declared<'_, '_> {
     fn wobjdata(self, node: &Node, out: &mut Collected) -> Result<()> {
         let (ctx, name, line) = (self.ctx, &self.name, self.line);
         let what = format!("wobjdata {name} [robhold,ufprog,ufmec,uframe,oframe]");
-        let Some(items) = parts(ctx, node, 5, &what)? else {
+        let Some(items) = parts(ctx, node, 5, &|| what.clone())? else {
             self.opaque(out, true);
             return Ok(());
         };
-        let uframe = parts(ctx, &items[3], 2, &format!("the uframe of wobjdata {name}"))?;
-        let oframe = parts(ctx, &items[4], 2, &format!("the oframe of wobjdata {name}"))?;
+        let uframe = parts(ctx, &items[3], 2, &|| format!("the uframe of wobjdata {name}"))?;
+        let oframe = parts(ctx, &items[4], 2, &|| format!("the oframe of wobjdata {name}"))?;
         let (Some(uframe), Some(oframe)) = (uframe, oframe) else {
             self.opaque(out, true);
             return Ok(());
@@ -235,13 +235,13 @@ impl Declared<'_, '_> {
             ctx,
             &uframe[0],
             &uframe[1],
-            &format!("the uframe of wobjdata {name}"),
+            &|| format!("the uframe of wobjdata {name}"),
         )?;
         let o = pose_node(
             ctx,
             &oframe[0],
             &oframe[1],
-            &format!("the oframe of wobjdata {name}"),
+            &|| format!("the oframe of wobjdata {name}"),
         )?;
         let fixed = bool_node(ctx, &items[0]) == Some(false)
             && bool_node(ctx, &items[1]) == Some(true)

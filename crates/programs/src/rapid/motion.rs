@@ -194,7 +194,7 @@ pub(super) fn resolve_target(
         let node = parse_node(ctx.src(), toks, &mut pos, arg.to, &ctx.file.name, 0)?;
         if pos == arg.to {
             let target = if absolute {
-                jointtarget(ctx, &node, None, line)?.map(Target::Joints)
+                jointtarget(ctx, &node, None, line)?.map(|j| Target::Joints(Box::new(j)))
             } else {
                 robtarget(ctx, &node, None, line)?.map(|t| Target::Cartesian(Box::new(t)))
             };
@@ -562,7 +562,7 @@ pub(super) fn fill_declared_targets(out: &mut Collected) {
         };
         let target = match data {
             Some(Data::Rob(t)) => Target::Cartesian(t),
-            Some(Data::Joint(t)) => Target::Joints(t),
+            Some(Data::Joint(t)) => Target::Joints(Box::new(t)),
             _ => continue,
         };
         let Some(m) = out.motions.get_mut(p.motion) else {

@@ -211,7 +211,7 @@ pub(super) fn numbers<'n>(
     ctx: &Ctx,
     node: &'n Node,
     n: usize,
-    what: &str,
+    what: &dyn Fn() -> String,
 ) -> Result<Option<Vec<&'n NumLit>>> {
     let Node::List { items, open } = node else {
         return Ok(None);
@@ -219,7 +219,7 @@ pub(super) fn numbers<'n>(
     if items.len() != n {
         return Err(ctx.error_at(
             open,
-            &format!("{what} has {} values, {n} expected", items.len()),
+            &format!("{} has {} values, {n} expected", what(), items.len()),
         ));
     }
     let mut out = Vec::with_capacity(n);
@@ -228,7 +228,7 @@ pub(super) fn numbers<'n>(
             Node::Num(v) => out.push(v),
             Node::Other { .. } => return Ok(None),
             Node::List { open, .. } => {
-                return Err(ctx.error_at(open, &format!("{what} holds numbers, not a list")));
+                return Err(ctx.error_at(open, &format!("{} holds numbers, not a list", what())));
             }
         }
     }
@@ -240,14 +240,14 @@ pub(super) fn parts<'n>(
     ctx: &Ctx,
     node: &'n Node,
     n: usize,
-    what: &str,
+    what: &dyn Fn() -> String,
 ) -> Result<Option<&'n [Node]>> {
     match node {
         Node::List { items, open } => {
             if items.len() != n {
                 Err(ctx.error_at(
                     open,
-                    &format!("{what} has {} parts, {n} expected", items.len()),
+                    &format!("{} has {} parts, {n} expected", what(), items.len()),
                 ))
             } else {
                 Ok(Some(items))
@@ -262,12 +262,12 @@ pub(super) fn pose_node(
     ctx: &Ctx,
     trans: &Node,
     rot: &Node,
-    what: &str,
+    what: &dyn Fn() -> String,
 ) -> Result<Option<(Isometry3<f64>, Vec<NumberField>)>> {
-    let Some(p) = numbers(ctx, trans, 3, &format!("the position of {what}"))? else {
+    let Some(p) = numbers(ctx, trans, 3, &|| format!("the position of {}", what()))? else {
         return Ok(None);
     };
-    let Some(q) = numbers(ctx, rot, 4, &format!("the quaternion of {what}"))? else {
+    let Some(q) = numbers(ctx, rot, 4, &|| format!("the quaternion of {}", what()))? else {
         return Ok(None);
     };
     let quat = Quaternion::new(q[0].value, q[1].value, q[2].value, q[3].value);
@@ -277,7 +277,7 @@ pub(super) fn pose_node(
             &ctx.file.name,
             first.line,
             first.col,
-            &format!("the quaternion of {what} is zero"),
+            &format!("the quaternion of {} is zero", what()),
         ));
     }
     let pose = Isometry3::from_parts(
@@ -295,23 +295,24 @@ pub(super) fn robtarget(
     name: Option<&str>,
     line: usize,
 ) -> Result<Option<CartesianTarget>> {
-    let what = match name {
+    // The names of the parts are formatted only for an error message.
+    let what = || match name {
         Some(n) => format!("robtarget {n}"),
         None => "the robtarget".to_string(),
     };
-    let Some(items) = parts(
-        ctx,
-        node,
-        4,
-        &format!("{what} [[x,y,z],[q1,q2,q3,q4],[cf1,cf4,cf6,cfx],[eax_a,..]]"),
-    )?
+    let Some(items) = parts(ctx, node, 4, &|| {
+        format!(
+            "{} [[x,y,z],[q1,q2,q3,q4],[cf1,cf4,cf6,cfx],[eax_a,..]]",
+            what()
+        )
+    })?
     else {
         return Ok(None);
     };
     let Some((pose, fields)) = pose_node(ctx, &items[0], &items[1], &what)? else {
         return Ok(None);
     };
-    let Some(cf) = numbers(ctx, &items[2], 4, &format!("the confdata of {what}"))? else {
+    let Some(cf) = numbers(ctx, &items[2], 4, &|| format!("the confdata of {}", what()))? else {
         return Ok(None);
     };
     let mut values = [0i32; 4];
@@ -330,7 +331,8 @@ pub(super) fn robtarget(
                 c.line,
                 c.col,
                 &format!(
-                    "confdata of {what}: cf values are whole quarter turns, not {}",
+                    "confdata of {}: cf values are whole quarter turns, not {}",
+                    what(),
                     c.value
                 ),
             ));
@@ -356,20 +358,19 @@ pub(super) fn jointtarget(
     name: Option<&str>,
     line: usize,
 ) -> Result<Option<JointTarget>> {
-    let what = match name {
+    // The names of the parts are formatted only for an error message.
+    let what = || match name {
         Some(n) => format!("jointtarget {n}"),
         None => "the jointtarget".to_string(),
     };
-    let Some(items) = parts(
-        ctx,
-        node,
-        2,
-        &format!("{what} [[rax_1,..,rax_6],[eax_a,..,eax_f]]"),
-    )?
+    let Some(items) = parts(ctx, node, 2, &|| {
+        format!("{} [[rax_1,..,rax_6],[eax_a,..,eax_f]]", what())
+    })?
     else {
         return Ok(None);
     };
-    let Some(axes) = numbers(ctx, &items[0], 6, &format!("the robot axes of {what}"))? else {
+    let Some(axes) = numbers(ctx, &items[0], 6, &|| format!("the robot axes of {}", what()))?
+    else {
         return Ok(None);
     };
     let used: Vec<&NumLit> = axes
