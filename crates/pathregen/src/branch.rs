@@ -182,11 +182,13 @@ pub fn regenerate_best_branch_with<R: StepRule + Sync + ?Sized>(
     // when no branch is feasible: the stopped branches are followed to the end, as the
     // ranking among infeasible branches needs their whole path.
     let offset = regens.len();
-    let mut given: Option<(usize, Regeneration)> = None;
+    let mut given: Option<usize> = None;
     let mut candidates: Vec<Option<BranchCandidate>> = vec![None; offset + starts.len()];
+    // Only the candidates are kept while branches are compared; the chosen branch is followed
+    // again at the end (see `search`).
     if let Some(regen) = regens.pop() {
         candidates[0] = Some(candidate(&regen));
-        given = Some((0, regen));
+        given = Some(0);
     }
     let phase1: Vec<(usize, &Vec<f64>)> = starts
         .iter()
@@ -213,12 +215,21 @@ pub fn regenerate_best_branch_with<R: StepRule + Sync + ?Sized>(
     }
     let candidates: Vec<BranchCandidate> = candidates.into_iter().flatten().collect();
     // Not reached: there was a given start or at least one branch, and no error.
-    let Some((chosen_index, chosen)) = best else {
+    let Some(chosen_index) = best else {
         return Err(crate::PathError::EmptyPath {
             source_name: "path".into(),
         });
     };
     debug_assert_eq!(chosen_index, best_candidate(&candidates, start));
+    // Following is deterministic: the chosen branch followed again is the regeneration that
+    // was compared (a chosen branch of the first phase reached the end without stopping).
+    let chosen_start = match chosen_index.checked_sub(offset) {
+        Some(k) => &starts[k],
+        None => start.ok_or_else(|| crate::PathError::EmptyPath {
+            source_name: "path".into(),
+        })?,
+    };
+    let chosen = follow_path_with(robot, path, chosen_start, params, rule, &mut |_, _| {})?;
     Ok(BranchSearch {
         chosen,
         chosen_index,
@@ -254,17 +265,14 @@ fn branch_starts(
     Ok(starts)
 }
 
-/// The candidates, the best regeneration and the branches stopped short.
-type Searched = (
-    Vec<Option<BranchCandidate>>,
-    Option<(usize, Regeneration)>,
-    Vec<usize>,
-);
+/// The candidates, the index of the best branch and the branches stopped short.
+type Searched = (Vec<Option<BranchCandidate>>, Option<usize>, Vec<usize>);
 
 /// Follows the branches `(index, start joints)` in parallel, filling `candidates[index]`,
-/// and keeps only the best regeneration so far (starting from `best`): each finished branch is
-/// compared with it as it ends (on any worker), so memory holds at most one regeneration per
-/// worker thread plus the best, not one per branch. The choice is the same as comparing all
+/// and keeps only the index of the best branch so far (starting from `best`): each finished
+/// branch is compared with it as it ends (on any worker) and its regeneration is dropped, so
+/// memory holds at most one regeneration per worker thread; the caller follows the chosen
+/// branch again. The choice is the same as comparing all
 /// of them in index order (`best_candidate`): a branch replaces the best only when it is
 /// strictly better, an equal one only when its index is lower. With `stop_at_infeasible` a
 /// branch stops at its first infeasible segment, is not kept and is listed as stopped. The
@@ -278,7 +286,7 @@ fn search<R: StepRule + Sync + ?Sized>(
     start: Option<&[f64]>,
     branches: &[(usize, &Vec<f64>)],
     candidates: Vec<Option<BranchCandidate>>,
-    best: Option<(usize, Regeneration)>,
+    best: Option<usize>,
     stop_at_infeasible: bool,
     progress: &dyn Progress,
 ) -> Result<Searched> {
@@ -297,7 +305,10 @@ fn search<R: StepRule + Sync + ?Sized>(
             rule,
             &mut |_, _| {},
             stop_at_infeasible,
-        );
+        )
+        // Only the candidate is kept: the regeneration (every sample) goes here, before the
+        // next branch on this worker records its own.
+        .map(|(regen, stopped)| (candidate(&regen), stopped));
         progress.advance(1);
         // A panic in a worker is resumed on the caller by rayon; the data stays usable.
         let mut guard = state
@@ -310,24 +321,22 @@ fn search<R: StepRule + Sync + ?Sized>(
                     *error = Some((index, e));
                 }
             }
-            Ok((regen, Some(waypoint))) => {
-                let mut c = candidate(&regen);
+            Ok((mut c, Some(waypoint))) => {
                 c.stopped_at_waypoint = Some(waypoint);
                 candidates[index] = Some(c);
                 stopped.push(index);
             }
-            Ok((regen, None)) => {
-                let c = candidate(&regen);
+            Ok((c, None)) => {
                 let replace = match best {
                     None => true,
-                    Some((b, _)) => match candidates[*b].as_ref() {
+                    Some(b) => match candidates[*b].as_ref() {
                         Some(bc) => better(&c, bc, start) || (index < *b && !better(bc, &c, start)),
                         None => true,
                     },
                 };
                 candidates[index] = Some(c);
                 if replace {
-                    *best = Some((index, regen));
+                    *best = Some(index);
                 }
             }
         }

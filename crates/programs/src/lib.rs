@@ -20,7 +20,8 @@ pub mod urscript;
 pub use correct::{
     Corrected, CorrectedFile, CorrectionInput, CorrectionOptions, GivenPose, Mode, MotionVerdict,
     Note, Scope, Verdict, check_given_poses, correct, correct_motions, correct_motions_to_poses,
-    correct_to_poses, correct_with_reached, motions_in_scope, registered_work_object,
+    correct_taking_motions, correct_to_poses, correct_with_reached, motions_in_scope,
+    registered_work_object,
 };
 pub use dialect::{
     Dialect, Notation, all_dialects, dialect_by_name, load_program, notations, parse_program,

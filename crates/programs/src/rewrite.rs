@@ -309,6 +309,25 @@ impl Replacement<'_> {
         }
     }
 
+    /// At least the length of [`Replacement::text`], without formatting it: sign, integer
+    /// digits (one more for a carry when rounding), point and decimals.
+    fn max_text_len(&self) -> usize {
+        let (value, decimals) = match self {
+            Replacement::Number(e) => (e.value, e.decimals),
+            Replacement::Packed(e) => (e.value, e.decimals),
+            Replacement::Bytes(e) => return e.text.len(),
+        };
+        let a = value.abs();
+        // f64 has at most 309 integer digits; NaN and inf print as 3 letters.
+        let digits = if a < 1.0 || !a.is_finite() {
+            3
+        } else {
+            (a.log10().floor().min(309.0) as usize) + 2
+        };
+        let d = usize::from(decimals.min(MAX_DECIMALS));
+        1 + digits + if d > 0 { 1 + d } else { 0 }
+    }
+
     /// Where the replaced bytes start, for an error message.
     fn location(&self, program: &Program) -> Location {
         match self {
@@ -391,8 +410,17 @@ pub(crate) fn apply_packed_edits(
 /// share bytes, are an error at the first such pair.
 fn splice<'a>(
     program: &Program,
-    sorted: impl Iterator<Item = Replacement<'a>>,
+    sorted: impl Iterator<Item = Replacement<'a>> + Clone,
 ) -> Result<Vec<Vec<u8>>> {
+    // Each file's new bytes get their whole room at once: a buffer grown by doubling would
+    // hold up to twice the file.
+    let mut room: Vec<usize> = program.files.iter().map(|f| f.bytes.len()).collect();
+    for r in sorted.clone() {
+        let (file, start, end) = r.range();
+        if let Some(n) = room.get_mut(file) {
+            *n = n.saturating_add(r.max_text_len().saturating_sub(end.saturating_sub(start)));
+        }
+    }
     let mut prev: Option<Replacement<'a>> = None;
     let mut it = sorted
         .filter_map(|r| match prev {
@@ -409,7 +437,7 @@ fn splice<'a>(
         .peekable();
     let mut out = Vec::with_capacity(program.files.len());
     for (fi, file) in program.files.iter().enumerate() {
-        let mut buf = Vec::with_capacity(file.bytes.len() + 64);
+        let mut buf = Vec::with_capacity(room[fi]);
         let mut pos = 0;
         while let Some(edit) = it.next_if(|e| e.as_ref().map_or(true, |e| e.range().0 == fi)) {
             let edit = edit?;

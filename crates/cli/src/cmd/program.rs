@@ -24,7 +24,7 @@ use robocal_kinematics::{
 };
 use robocal_programs::{
     Corrected, CorrectionInput, CorrectionOptions, GivenPose, Mode, PathMotion, Program,
-    ProgramJson, Scope, Target, Verdict, base_path, check_given_poses, correct, correct_motions,
+    ProgramJson, Scope, Target, Verdict, base_path, check_given_poses, correct_taking_motions,
     dialect_by_name, load_program, to_csv,
 };
 
@@ -526,7 +526,7 @@ fn has_joint_targets(program: &Program) -> Option<usize> {
 /// Runs `robocal program transform`: corrects the program, writes the corrected file(s)
 /// into `--out` and prints the verdicts.
 fn transform(args: TransformArgs) -> Result<ExitCode> {
-    let program = args.program.load()?;
+    let mut program = args.program.load()?;
     check_out(
         &args.out,
         robocal_io::OutputKind::Directory,
@@ -556,16 +556,17 @@ fn transform(args: TransformArgs) -> Result<ExitCode> {
         frames: &frames,
         robot: robot.as_ref(),
     };
-    let mut corrected = if scope == Scope::All && !args.prefer_given {
-        correct(&program, mode, input)?
-    } else {
-        let options = CorrectionOptions {
-            scope,
-            work_object: args.work_object.clone(),
-            prefer_given: args.prefer_given,
-        };
-        correct_motions(&program, mode, input, &options, &[])?
+    // The summary prints each corrected frame declaration; the motions that name them are
+    // taken out of the program by the correction.
+    let frames_used = declared_frames_used(&program);
+    let options = CorrectionOptions {
+        scope,
+        work_object: args.work_object.clone(),
+        prefer_given: args.prefer_given,
     };
+    let strict = scope == Scope::All && !args.prefer_given;
+    let mut corrected =
+        correct_taking_motions(&mut program, mode, input, (!strict).then_some(&options))?;
     // The corrected bytes move into the output set (only the names are printed later): a
     // copy would hold every file twice.
     let mut set = OutputSet::default();
@@ -584,7 +585,7 @@ fn transform(args: TransformArgs) -> Result<ExitCode> {
     if args.json {
         outln!("{}", transform_json(&args, &program, &corrected)?)?;
     } else {
-        print_transform_summary(&args, &program, &corrected, &c)?;
+        print_transform_summary(&args, &program, &corrected, &c, &frames_used)?;
     }
     Ok(code)
 }
@@ -620,6 +621,19 @@ fn check_given(
     check_given_poses(program, &given)
         .map_err(|e| anyhow!("{e} (--prefer-given uses the given value)"))?;
     Ok(())
+}
+
+/// The frames the motions use that the program declares, in first-use order: name and
+/// declared pose (`base_from_frame`).
+fn declared_frames_used(program: &Program) -> Vec<(String, Isometry3<f64>)> {
+    program
+        .used_frames()
+        .into_iter()
+        .filter_map(|f| {
+            let d = program.frames.get(f.decl?)?;
+            Some((f.name.clone(), d.pose))
+        })
+        .collect()
 }
 
 /// The names of the corrected files, as written into `--out`.
@@ -659,6 +673,7 @@ fn print_transform_summary(
     program: &Program,
     corrected: &Corrected,
     c: &Isometry3<f64>,
+    frames_used: &[(String, Isometry3<f64>)],
 ) -> Result<()> {
     let summary = verdict_summary(corrected);
     if !corrected.fully_corrected() {
@@ -680,14 +695,12 @@ fn print_transform_summary(
         dialect.notation(c)
     )?;
     if args.mode == Mode::Frame {
-        for f in program.used_frames() {
-            if let Some(d) = f.decl.and_then(|d| program.frames.get(d)) {
-                outln!(
-                    "corrected frame {} (C * F): {}",
-                    f.name,
-                    dialect.notation(&(c * d.pose))
-                )?;
-            }
+        for (name, pose) in frames_used {
+            outln!(
+                "corrected frame {} (C * F): {}",
+                name,
+                dialect.notation(&(c * pose))
+            )?;
         }
     }
     for n in &corrected.notes {

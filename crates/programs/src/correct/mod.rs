@@ -48,7 +48,7 @@ pub use frame::{GivenPose, SAME_POSE_TOLERANCE, check_given_poses};
 use scope::{in_scope, is_cartesian, work_object};
 
 use crate::error::{ProgramError, Result};
-use crate::model::{FrameRef, Program, Target};
+use crate::model::{FrameRef, Motion, Program, Target};
 use crate::rewrite::{ByteEdit, NumberEdit, PackedEdit, apply_packed_edits};
 
 /// How a correction is applied.
@@ -529,6 +529,18 @@ fn frame_label(frame: &Option<FrameRef>) -> String {
         .map_or("base".to_string(), |f| f.name.clone())
 }
 
+/// What a correction computes before the per-motion verdicts are listed.
+struct Edited {
+    /// Every file's new bytes, in [`Program::files`] order.
+    bytes: Vec<Vec<u8>>,
+    notes: Vec<Note>,
+    changed: usize,
+    /// Verdict and reason per motion, in [`Program::motions`] order.
+    verdicts: Vec<(Verdict, String)>,
+    /// As [`Corrected::work_object`].
+    work_object: Option<String>,
+}
+
 /// The correction of `program` in `mode`, one verdict per motion: the scope, the edits of
 /// the motions in it ([`targets::targets_mode`]) or of their frames ([`frame::frame_mode`]),
 /// the rewritten files and the verdicts. `strict`: a missing input is an error, not a
@@ -542,6 +554,62 @@ fn run(
     poses: &[Option<Isometry3<f64>>],
     strict: bool,
 ) -> Result<Corrected> {
+    let mut edited = edit(program, mode, input, options, reached, poses, strict)?;
+    let verdicts = std::mem::take(&mut edited.verdicts);
+    let motions = program
+        .motions
+        .iter()
+        .zip(verdicts)
+        .enumerate()
+        .map(|(i, (m, v))| motion_verdict(program, i, m, v))
+        .collect();
+    Ok(corrected(program, edited, motions))
+}
+
+/// [`correct`] (`options` `None`) or [`correct_motions`] (`Some(options)`), for a caller that
+/// needs the program's motions no more (`robocal program transform`): they are taken out of
+/// `program` as their verdicts are listed, so the model and the verdicts are not held
+/// together (at 100,000 motions about 110 MB and 30 MB). Afterwards `program.motions` is
+/// empty; its files, frames and tools are kept. On an error `program` is unchanged.
+///
+/// # Errors
+/// As [`correct`] or [`correct_motions`].
+pub fn correct_taking_motions(
+    program: &mut Program,
+    mode: Mode,
+    input: CorrectionInput<'_>,
+    options: Option<&CorrectionOptions>,
+) -> Result<Corrected> {
+    let all = CorrectionOptions {
+        scope: Scope::All,
+        work_object: None,
+        prefer_given: false,
+    };
+    let (options, strict) = match options {
+        Some(o) => (o, false),
+        None => (&all, true),
+    };
+    let mut edited = edit(program, mode, input, options, &[], &[], strict)?;
+    let verdicts = std::mem::take(&mut edited.verdicts);
+    let taken = std::mem::take(&mut program.motions);
+    let mut motions = Vec::with_capacity(taken.len());
+    for (i, (m, v)) in taken.into_iter().zip(verdicts).enumerate() {
+        motions.push(motion_verdict(program, i, &m, v));
+    }
+    Ok(corrected(program, edited, motions))
+}
+
+/// The scope, the edits and the new bytes of a correction (see [`run`]), with a verdict and
+/// reason per motion.
+fn edit(
+    program: &Program,
+    mode: Mode,
+    input: CorrectionInput<'_>,
+    options: &CorrectionOptions,
+    reached: &[Option<Vec<f64>>],
+    poses: &[Option<Isometry3<f64>>],
+    strict: bool,
+) -> Result<Edited> {
     check_rigid("--transform", input.correction)?;
     for (name, f) in input.frames {
         check_rigid(&format!("--frame {name}"), f)?;
@@ -563,14 +631,26 @@ fn run(
         Mode::Targets => targets::targets_mode(&mut ctx, &scope, reached, poses, &mut verdicts)?,
         Mode::Frame => frame::frame_mode(&mut ctx, &scope, &mut verdicts)?,
     }
+    drop(scope);
     shared_targets(program, &ctx.edits, &mut verdicts);
     dedup_notes(&mut ctx.notes);
     let bytes = apply_packed_edits(program, &mut ctx.edits, &mut ctx.byte_edits)?;
     drop((ctx.edits, ctx.byte_edits));
+    Ok(Edited {
+        bytes,
+        notes: ctx.notes,
+        changed: ctx.changed,
+        verdicts,
+        work_object: wo.map(|w| w.unwrap_or_else(|| "base".into())),
+    })
+}
+
+/// The result of a correction from its edits and its verdicts.
+fn corrected(program: &Program, edited: Edited, motions: Vec<MotionVerdict>) -> Corrected {
     let files = program
         .files
         .iter()
-        .zip(bytes)
+        .zip(edited.bytes)
         .map(|(f, b)| CorrectedFile {
             file_name: std::path::Path::new(&f.name)
                 .file_name()
@@ -579,13 +659,13 @@ fn run(
             bytes: b,
         })
         .collect();
-    Ok(Corrected {
+    Corrected {
         files,
-        notes: ctx.notes,
-        changed: ctx.changed,
-        motions: motion_verdicts(program, verdicts),
-        work_object: wo.map(|w| w.unwrap_or_else(|| "base".into())),
-    })
+        notes: edited.notes,
+        changed: edited.changed,
+        motions,
+        work_object: edited.work_object,
+    }
 }
 
 /// Keeps the first of equal notes (a named target used by several motions is corrected once
@@ -602,35 +682,34 @@ fn dedup_notes(notes: &mut Vec<Note>) {
     notes.retain(|_| keep.next().unwrap_or(true));
 }
 
-/// The verdicts of the motions as [`Corrected::motions`] lists them: with the motion's
-/// file, line, name, frame, tool and kind, and its condition (if any) in the reason.
-fn motion_verdicts(program: &Program, verdicts: Vec<(Verdict, String)>) -> Vec<MotionVerdict> {
-    program
-        .motions
-        .iter()
-        .zip(verdicts)
-        .enumerate()
-        .map(|(i, (m, (verdict, reason)))| MotionVerdict {
-            motion: i,
-            file: program
-                .files
-                .get(m.file)
-                .map(|f| f.name.clone())
-                .unwrap_or_default(),
-            line: m.line,
-            name: m.target_name(),
-            frame: frame_label(&m.frame),
-            frame_source: m.frame_source.as_str(),
-            tool: m.tool.as_ref().map_or("-".to_string(), |t| t.name.clone()),
-            kind: m.kind_label(),
-            verdict,
-            reason: match (&m.condition, reason.is_empty()) {
-                (Some(c), true) => format!("conditional: {c}"),
-                (Some(c), false) => format!("{reason}; conditional: {c}"),
-                (None, _) => reason,
-            },
-        })
-        .collect()
+/// The verdict of motion `i` as [`Corrected::motions`] lists it: with the motion's file,
+/// line, name, frame, tool and kind, and its condition (if any) in the reason.
+fn motion_verdict(
+    program: &Program,
+    i: usize,
+    m: &Motion,
+    (verdict, reason): (Verdict, String),
+) -> MotionVerdict {
+    MotionVerdict {
+        motion: i,
+        file: program
+            .files
+            .get(m.file)
+            .map(|f| f.name.clone())
+            .unwrap_or_default(),
+        line: m.line,
+        name: m.target_name(),
+        frame: frame_label(&m.frame),
+        frame_source: m.frame_source.as_str(),
+        tool: m.tool.as_ref().map_or("-".to_string(), |t| t.name.clone()),
+        kind: m.kind_label(),
+        verdict,
+        reason: match (&m.condition, reason.is_empty()) {
+            (Some(c), true) => format!("conditional: {c}"),
+            (Some(c), false) => format!("{reason}; conditional: {c}"),
+            (None, _) => reason,
+        },
+    }
 }
 
 /// An increment lands on the corrected point only when it starts from one: the motion before
