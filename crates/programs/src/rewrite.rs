@@ -275,8 +275,11 @@ impl PackedEdit {
 
     /// Whether it edits the number at `span`.
     pub(crate) fn is_at(&self, span: &Span) -> bool {
-        (self.file as usize, self.byte_start as usize, self.byte_end as usize)
-            == (span.file, span.byte_start, span.byte_end)
+        (
+            self.file as usize,
+            self.byte_start as usize,
+            self.byte_end as usize,
+        ) == (span.file, span.byte_start, span.byte_end)
     }
 }
 
@@ -293,7 +296,8 @@ impl Replacement<'_> {
     /// File index and byte range of the replaced bytes.
     fn range(&self) -> (usize, usize, usize) {
         match self {
-            Replacement::Number(NumberEdit { span, .. }) | Replacement::Bytes(ByteEdit { span, .. }) => {
+            Replacement::Number(NumberEdit { span, .. })
+            | Replacement::Bytes(ByteEdit { span, .. }) => {
                 (span.file, span.byte_start, span.byte_end)
             }
             Replacement::Packed(e) => (e.file as usize, e.byte_start as usize, e.byte_end as usize),
@@ -331,9 +335,8 @@ impl Replacement<'_> {
     /// Where the replaced bytes start, for an error message.
     fn location(&self, program: &Program) -> Location {
         match self {
-            Replacement::Number(NumberEdit { span, .. }) | Replacement::Bytes(ByteEdit { span, .. }) => {
-                program.span_location(span)
-            }
+            Replacement::Number(NumberEdit { span, .. })
+            | Replacement::Bytes(ByteEdit { span, .. }) => program.span_location(span),
             Replacement::Packed(e) => match program.files.get(e.file as usize) {
                 Some(f) => f.location(e.byte_start as usize),
                 None => program.line_location(e.file as usize, 1),
@@ -549,6 +552,53 @@ mod tests {
         );
         // Unchanged at the printed precision: no edit.
         assert!(number_edit_within(&field, 12.3452, 1e-3).is_none());
+    }
+
+    #[test]
+    fn packed_edits_write_and_refuse_as_the_plain_ones() {
+        let text = b"A 1.5, B 2\r\nC 3.25 D 4\n".to_vec();
+        let f = SourceFile::new("x.src", text);
+        let spans = [f.span(0, 2, 5), f.span(0, 9, 10), f.span(0, 14, 18)];
+        let d = f.span(0, 21, 22);
+        let overlapping = f.span(0, 15, 17);
+        let p = Program::new("krl", vec![f]);
+        let e = |k: usize, value: f64| NumberEdit {
+            span: spans[k],
+            value,
+            decimals: 2,
+        };
+        let byte = |span: Span, text: &[u8]| ByteEdit {
+            span,
+            text: text.to_vec(),
+        };
+        let cases: Vec<(Vec<NumberEdit>, Vec<ByteEdit>)> = vec![
+            (vec![], vec![]),
+            (
+                vec![e(2, -1.0), e(0, 7.25), e(1, 3.0)],
+                vec![byte(d, b"44")],
+            ),
+            // A named target used twice: applied once.
+            (vec![e(0, 7.25), e(2, 1.0), e(0, 7.25)], vec![]),
+            // The same number written two ways.
+            (vec![e(0, 7.25), e(0, 7.5)], vec![]),
+            // A byte edit inside a number.
+            (vec![e(2, 1.0)], vec![byte(overlapping, b"x")]),
+            // A byte edit writing the number's own text is the same edit.
+            (vec![e(1, 3.0)], vec![byte(spans[1], b"3.00")]),
+        ];
+        for (numbers, bytes) in cases {
+            let plain = apply_edits(&p, &numbers, &bytes).map_err(|e| e.to_string());
+            let mut packed: Vec<PackedEdit> = numbers
+                .iter()
+                .map(|e| PackedEdit::new(e).unwrap())
+                .collect();
+            let mut packed_bytes = bytes.clone();
+            let got =
+                apply_packed_edits(&p, &mut packed, &mut packed_bytes).map_err(|e| e.to_string());
+            assert_eq!(got, plain, "{numbers:?} {bytes:?}");
+        }
+        let ok = apply_edits(&p, &[e(2, -1.0), e(0, 7.25)], &[byte(d, b"44")]).unwrap();
+        assert_eq!(ok[0], b"A 7.25, B 2\r\nC -1.00 D 44\n".to_vec());
     }
 
     #[test]

@@ -8,6 +8,7 @@ mod correct;
 mod export;
 mod fixtures;
 mod inform;
+mod memory;
 mod properties;
 mod rapid_fanuc;
 mod readers;

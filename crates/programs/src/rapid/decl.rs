@@ -184,7 +184,9 @@ impl Declared<'_, '_> {
             self.opaque(out, true);
             return Ok(());
         };
-        let Some(tframe) = parts(ctx, &items[1], 2, &|| format!("the tframe of tooldata {name}"))?
+        let Some(tframe) = parts(ctx, &items[1], 2, &|| {
+            format!("the tframe of tooldata {name}")
+        })?
         else {
             self.opaque(out, true);
             return Ok(());
@@ -225,24 +227,22 @@ impl Declared<'_, '_> {
             self.opaque(out, true);
             return Ok(());
         };
-        let uframe = parts(ctx, &items[3], 2, &|| format!("the uframe of wobjdata {name}"))?;
-        let oframe = parts(ctx, &items[4], 2, &|| format!("the oframe of wobjdata {name}"))?;
+        let uframe = parts(ctx, &items[3], 2, &|| {
+            format!("the uframe of wobjdata {name}")
+        })?;
+        let oframe = parts(ctx, &items[4], 2, &|| {
+            format!("the oframe of wobjdata {name}")
+        })?;
         let (Some(uframe), Some(oframe)) = (uframe, oframe) else {
             self.opaque(out, true);
             return Ok(());
         };
-        let u = pose_node(
-            ctx,
-            &uframe[0],
-            &uframe[1],
-            &|| format!("the uframe of wobjdata {name}"),
-        )?;
-        let o = pose_node(
-            ctx,
-            &oframe[0],
-            &oframe[1],
-            &|| format!("the oframe of wobjdata {name}"),
-        )?;
+        let u = pose_node(ctx, &uframe[0], &uframe[1], &|| {
+            format!("the uframe of wobjdata {name}")
+        })?;
+        let o = pose_node(ctx, &oframe[0], &oframe[1], &|| {
+            format!("the oframe of wobjdata {name}")
+        })?;
         let fixed = bool_node(ctx, &items[0]) == Some(false)
             && bool_node(ctx, &items[1]) == Some(true)
             && string_node(ctx, &items[2]).is_some_and(|s| s.is_empty());

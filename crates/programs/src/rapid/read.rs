@@ -401,8 +401,9 @@ impl Reader {
         let node = parse_node(ctx.src(), ctx.tokens, &mut pos, e - 1, &ctx.file.name, 0)?;
         if pos == e - 1
             && let Some(items) = parts(ctx, &node, 2, &|| "the uframe".into())?
-            && let Some((pose, fields)) =
-                pose_node(ctx, &items[0], &items[1], &|| format!("the uframe of {word}"))?
+            && let Some((pose, fields)) = pose_node(ctx, &items[0], &items[1], &|| {
+                format!("the uframe of {word}")
+            })?
         {
             self.out.frames.push(PoseDecl {
                 name: word.to_string(),

@@ -369,7 +369,9 @@ pub(super) fn jointtarget(
     else {
         return Ok(None);
     };
-    let Some(axes) = numbers(ctx, &items[0], 6, &|| format!("the robot axes of {}", what()))?
+    let Some(axes) = numbers(ctx, &items[0], 6, &|| {
+        format!("the robot axes of {}", what())
+    })?
     else {
         return Ok(None);
     };
