@@ -124,6 +124,9 @@ pub(super) fn read_file(
         uframe: Some(0),
         utool: None,
     };
+    // A motion is at least one line of `/MN`: room for that many at once (a list grown by
+    // doubling is copied as it grows; `Program::shrink_to_fit` gives back the rest).
+    motions.reserve(mn_end.saturating_sub(mn).min(crate::limits::MAX_MOTIONS));
     for g in instructions(file, mn, mn_end) {
         reader.instruction(&g, motions, not_understood)?;
     }

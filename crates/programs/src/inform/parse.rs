@@ -596,7 +596,8 @@ fn assemble(
     positions: &mut Positions,
     not_understood: &mut Vec<NotUnderstood>,
 ) -> Result<Vec<Motion>> {
-    let mut motions = Vec::new();
+    // A motion is at least one motion line: room for all at once, not grown by doubling.
+    let mut motions = Vec::with_capacity(lines.len());
     let mut i = 0;
     while i < lines.len() {
         let m = &lines[i];

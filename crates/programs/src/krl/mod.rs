@@ -615,7 +615,13 @@ impl Dialect for Krl {
         if let Some(fi) = own_dat {
             p.file(fi)?;
         }
-        if !files.is_empty() {
+        if let Some(main) = files.first() {
+            // A motion is at least one line of the main file: room for that many at once (a
+            // list grown by doubling is copied as it grows; `Program::shrink_to_fit` gives back
+            // the rest).
+            p.program
+                .motions
+                .reserve(main.line_count().min(crate::limits::MAX_MOTIONS));
             p.file(0)?;
         }
         // Targets assigned in the code: every motion to them.

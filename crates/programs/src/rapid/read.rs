@@ -20,6 +20,12 @@ pub(super) fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
         target_runtime: HashMap::new(),
         calls: CallGraph::default(),
     };
+    // A motion is a statement that is not a declaration: room for that many at once (a list
+    // grown by doubling is copied as it grows; `Program::shrink_to_fit` gives back the rest).
+    let instructions = statements.iter().flatten().filter(|s| !s.decl).count();
+    r.out
+        .motions
+        .reserve(instructions.min(crate::limits::MAX_MOTIONS));
     let mut tokens: Vec<Token> = Vec::new();
     for (index, (file, stmts)) in files.iter().zip(&statements).enumerate() {
         for stmt in stmts {
