@@ -53,7 +53,10 @@ fn bench(args: BenchArgs, root: &std::path::Path) -> anyhow::Result<ExitCode> {
         .arg("--target-dir")
         .arg(root.join("target").join("bench"))
         // Criterion's reports beside the build, not in crates/bench/target.
-        .env("CRITERION_HOME", root.join("target").join("bench").join("criterion"));
+        .env(
+            "CRITERION_HOME",
+            root.join("target").join("bench").join("criterion"),
+        );
     if let Some(name) = &args.bench {
         cmd.arg("--bench").arg(name);
     }

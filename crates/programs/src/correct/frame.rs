@@ -35,7 +35,7 @@ pub(super) fn frame_mode(
         if !e.is_empty() {
             ctx.changed += 1;
         }
-        ctx.edits.extend(e);
+        ctx.add_edits(e)?;
     }
     for (i, m) in program.motions.iter().enumerate() {
         let v = match program.parameter_frames_of(i) {

@@ -243,7 +243,7 @@ impl Ctx<'_> {
                 self.note(at, format!("{name}: {message}"));
             }
         }
-        self.edits.extend(e);
+        self.add_edits(e)?;
         Ok(Ok(()))
     }
 
@@ -295,7 +295,7 @@ impl Ctx<'_> {
         if !edits.is_empty() {
             self.changed += 1;
         }
-        self.edits.extend(edits);
+        self.add_edits(edits)?;
         Ok(Ok(()))
     }
 
@@ -373,7 +373,7 @@ impl Ctx<'_> {
         if !e.is_empty() {
             self.changed += 1;
         }
-        self.edits.extend(e);
+        self.add_edits(e)?;
         Ok(Ok(()))
     }
 

@@ -307,7 +307,7 @@ impl<'a> Parser<'a> {
             let is_axis =
                 matches!(agg.kind.as_deref(), Some("AXIS" | "E6AXIS")) || agg.num("A1").is_some();
             return Ok(if is_axis {
-                axis(&agg, None, fi, line).map(Target::Joints)
+                axis(&agg, None, fi, line).map(|j| Target::Joints(Box::new(j)))
             } else {
                 cartesian(&agg, None, fi, line).map(|t| Target::Cartesian(Box::new(t)))
             });
@@ -326,7 +326,7 @@ impl<'a> Parser<'a> {
         }
         match self.decls.get(&upper) {
             Some(Decl::Pose(t)) => Ok(Some(Target::Cartesian(t.clone()))),
-            Some(Decl::Axis(j)) => Ok(Some(Target::Joints(j.clone()))),
+            Some(Decl::Axis(j)) => Ok(Some(Target::Joints(Box::new(j.clone())))),
             Some(Decl::NoValue) => Ok(Some(Target::Unknown(name.to_string()))),
             Some(_) => Ok(None),
             None if is_home(&upper) => Ok(Some(Target::Unknown(name.to_string()))),
@@ -615,7 +615,13 @@ impl Dialect for Krl {
         if let Some(fi) = own_dat {
             p.file(fi)?;
         }
-        if !files.is_empty() {
+        if let Some(main) = files.first() {
+            // A motion is at least one line of the main file: room for that many at once (a
+            // list grown by doubling is copied as it grows; `Program::shrink_to_fit` gives back
+            // the rest).
+            p.program
+                .motions
+                .reserve(main.line_count().min(crate::limits::MAX_MOTIONS));
             p.file(0)?;
         }
         // Targets assigned in the code: every motion to them.

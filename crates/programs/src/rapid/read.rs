@@ -20,6 +20,12 @@ pub(super) fn parse_rapid(files: Vec<SourceFile>) -> Result<Program> {
         target_runtime: HashMap::new(),
         calls: CallGraph::default(),
     };
+    // A motion is a statement that is not a declaration: room for that many at once (a list
+    // grown by doubling is copied as it grows; `Program::shrink_to_fit` gives back the rest).
+    let instructions = statements.iter().flatten().filter(|s| !s.decl).count();
+    r.out
+        .motions
+        .reserve(instructions.min(crate::limits::MAX_MOTIONS));
     let mut tokens: Vec<Token> = Vec::new();
     for (index, (file, stmts)) in files.iter().zip(&statements).enumerate() {
         for stmt in stmts {
@@ -407,9 +413,10 @@ impl Reader {
         let mut pos = from;
         let node = parse_node(ctx.src(), ctx.tokens, &mut pos, e - 1, &ctx.file.name, 0)?;
         if pos == e - 1
-            && let Some(items) = parts(ctx, &node, 2, "the uframe")?
-            && let Some((pose, fields)) =
-                pose_node(ctx, &items[0], &items[1], &format!("the uframe of {word}"))?
+            && let Some(items) = parts(ctx, &node, 2, &|| "the uframe".into())?
+            && let Some((pose, fields)) = pose_node(ctx, &items[0], &items[1], &|| {
+                format!("the uframe of {word}")
+            })?
         {
             self.out.frames.push(PoseDecl {
                 name: word.to_string(),
