@@ -169,18 +169,18 @@ fn check_program_spans(program: &Program) {
     let check = |fields: &[NumberField], what: &str| {
         for f in fields {
             let s = &f.span;
-            let file = program.files.get(s.file).unwrap_or_else(|| {
+            let file = program.files.get(s.file()).unwrap_or_else(|| {
                 panic!(
                     "{what}: span names file {} of {}",
-                    s.file,
+                    s.file(),
                     program.files.len()
                 )
             });
             assert!(
-                s.byte_start <= s.byte_end && s.byte_end <= file.bytes.len(),
+                s.byte_start() <= s.byte_end() && s.byte_end() <= file.bytes.len(),
                 "{what}: span {}..{} outside the {} bytes of its file",
-                s.byte_start,
-                s.byte_end,
+                s.byte_start(),
+                s.byte_end(),
                 file.bytes.len()
             );
             assert!(f.value.is_finite(), "{what}: non-finite number {}", f.value);

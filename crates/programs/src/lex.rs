@@ -228,7 +228,7 @@ mod tests {
     fn numbers_keep_their_precision() {
         let n = num("  -12.500,").unwrap();
         assert_eq!(
-            (n.value, n.decimals, n.span.col_start, n.span.col_end),
+            (n.value, n.decimals, n.span.col_start(), n.span.col_end()),
             (-12.5, 3, 3, 10)
         );
         assert_eq!(num("3.").unwrap().decimals, 0);

@@ -104,33 +104,90 @@ impl SourceFile {
     /// The [`Span`] of the byte range `start..end` (within one line) of file number `file`.
     pub fn span(&self, file: usize, start: usize, end: usize) -> Span {
         let (line, col_start) = self.line_col(start);
-        Span {
+        Span::new(
             file,
             line,
-            col_start,
-            col_end: col_start + (end - start),
-            byte_start: start,
-            byte_end: end,
-        }
+            (col_start, col_start + (end - start)),
+            (start, end),
+        )
     }
 }
 
 /// Where a piece of text is: file index into [`Program::files`], 1-based line, 1-based
 /// column range (end exclusive) and byte range (end exclusive) in the file.
+///
+/// Held in 32 bits each (24 bytes, where six `usize` took 48): a program has a span for every
+/// number it prints, and no file is over [`MAX_FILE_BYTES`], so no offset, line or column
+/// needs more.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 pub struct Span {
+    file: u32,
+    line: u32,
+    col_start: u32,
+    col_end: u32,
+    byte_start: u32,
+    byte_end: u32,
+}
+
+/// `v` in 32 bits; every value a [`Span`] holds is bounded by [`MAX_FILE_BYTES`] (or by the
+/// number of files), so the saturation never happens for a file the readers accept.
+fn narrow(v: usize) -> u32 {
+    u32::try_from(v).unwrap_or(u32::MAX)
+}
+
+impl Span {
+    /// A span of bytes `byte_start..byte_end` of file `file`, at 1-based `line` and columns
+    /// `col_start..col_end`.
+    pub fn new(
+        file: usize,
+        line: usize,
+        (col_start, col_end): (usize, usize),
+        (byte_start, byte_end): (usize, usize),
+    ) -> Span {
+        Span {
+            file: narrow(file),
+            line: narrow(line),
+            col_start: narrow(col_start),
+            col_end: narrow(col_end),
+            byte_start: narrow(byte_start),
+            byte_end: narrow(byte_end),
+        }
+    }
+
     /// Index into [`Program::files`].
-    pub file: usize,
+    pub fn file(&self) -> usize {
+        self.file as usize
+    }
+
     /// 1-based line.
-    pub line: usize,
+    pub fn line(&self) -> usize {
+        self.line as usize
+    }
+
     /// 1-based first column.
-    pub col_start: usize,
+    pub fn col_start(&self) -> usize {
+        self.col_start as usize
+    }
+
     /// 1-based column after the last one.
-    pub col_end: usize,
+    pub fn col_end(&self) -> usize {
+        self.col_end as usize
+    }
+
     /// Byte offset of the first byte in the file.
-    pub byte_start: usize,
+    pub fn byte_start(&self) -> usize {
+        self.byte_start as usize
+    }
+
     /// Byte offset after the last byte.
-    pub byte_end: usize,
+    pub fn byte_end(&self) -> usize {
+        self.byte_end as usize
+    }
+
+    /// The bytes it covers, as a range of the file's bytes.
+    pub fn bytes(&self) -> std::ops::Range<usize> {
+        self.byte_start()..self.byte_end()
+    }
 }
 
 /// A number as the file prints it.
@@ -682,11 +739,11 @@ impl Program {
         Location {
             file: self
                 .files
-                .get(span.file)
+                .get(span.file())
                 .map(|f| f.name.clone())
                 .unwrap_or_default(),
-            line: span.line,
-            column: span.col_start,
+            line: span.line(),
+            column: span.col_start(),
         }
     }
 

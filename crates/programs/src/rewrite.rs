@@ -266,9 +266,9 @@ impl PackedEdit {
     pub(crate) fn new(edit: &NumberEdit) -> Option<PackedEdit> {
         Some(PackedEdit {
             value: edit.value,
-            file: u32::try_from(edit.span.file).ok()?,
-            byte_start: u32::try_from(edit.span.byte_start).ok()?,
-            byte_end: u32::try_from(edit.span.byte_end).ok()?,
+            file: u32::try_from(edit.span.file()).ok()?,
+            byte_start: u32::try_from(edit.span.byte_start()).ok()?,
+            byte_end: u32::try_from(edit.span.byte_end()).ok()?,
             decimals: edit.decimals,
         })
     }
@@ -279,7 +279,7 @@ impl PackedEdit {
             self.file as usize,
             self.byte_start as usize,
             self.byte_end as usize,
-        ) == (span.file, span.byte_start, span.byte_end)
+        ) == (span.file(), span.byte_start(), span.byte_end())
     }
 }
 
@@ -298,7 +298,7 @@ impl Replacement<'_> {
         match self {
             Replacement::Number(NumberEdit { span, .. })
             | Replacement::Bytes(ByteEdit { span, .. }) => {
-                (span.file, span.byte_start, span.byte_end)
+                (span.file(), span.byte_start(), span.byte_end())
             }
             Replacement::Packed(e) => (e.file as usize, e.byte_start as usize, e.byte_end as usize),
         }

@@ -708,7 +708,7 @@ impl<'a> Parser<'a> {
             self.not_understood(fi, line);
             return Ok(());
         };
-        let (df, dl) = (fields[0].span.file, fields[0].span.line);
+        let (df, dl) = (fields[0].span.file(), fields[0].span.line());
         let d = PoseDecl {
             name: name.clone(),
             pose: pose_from_fields(&fields),

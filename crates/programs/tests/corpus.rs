@@ -345,7 +345,7 @@ fn rewritable(p: &Program) -> Vec<(usize, usize, usize)> {
             out.extend(
                 fields
                     .iter()
-                    .map(|f| (f.span.file, f.span.byte_start, f.span.byte_end)),
+                    .map(|f| (f.span.file(), f.span.byte_start(), f.span.byte_end())),
             );
         }
     }

@@ -185,9 +185,9 @@ fn a_post_processor_job_reads_positions_frames_tools_arcs_and_pulses() {
     let Configuration::Stated { text, span } = &t.config else {
         panic!("{:?}", t.config)
     };
-    assert_eq!((text.as_str(), span.line), ("0,0,0,0,0,0,0,0", 12));
+    assert_eq!((text.as_str(), span.line()), ("0,0,0,0,0,0,0,0", 12));
     let c6 = p.motions[5].target.cartesian().unwrap();
-    assert!(matches!(&c6.config, Configuration::Stated { span, .. } if span.line == 18));
+    assert!(matches!(&c6.config, Configuration::Stated { span, .. } if span.line() == 18));
     // ///POSTYPE BASE: the robot base frame.
     assert!(p.motions[6].frame.is_none());
     // The speed is not read (V= is in mm/s or cm/min by a controller parameter).

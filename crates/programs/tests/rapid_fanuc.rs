@@ -104,7 +104,8 @@ fn dialect_is_chosen_by_extension_and_content() {
 }
 
 fn span_text(p: &Program, span: &robocal_programs::Span) -> String {
-    String::from_utf8_lossy(&p.files[span.file].bytes[span.byte_start..span.byte_end]).into_owned()
+    String::from_utf8_lossy(&p.files[span.file()].bytes[span.byte_start()..span.byte_end()])
+        .into_owned()
 }
 
 #[test]
@@ -143,7 +144,7 @@ fn rapid_module_reads_targets_frames_tools_and_confdata() {
         UnitQuaternion::from_quaternion(Quaternion::new(0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2, 0.0));
     assert!(t.pose.rotation.angle_to(&expect) < 1e-12);
     assert_eq!(span_text(&p, &t.fields[2].span), "5.5");
-    assert_eq!(t.fields[2].span.line, 14);
+    assert_eq!(t.fields[2].span.line(), 14);
     let Configuration::Abb { cf, spans } = &t.config else {
         panic!("confdata expected")
     };

@@ -148,7 +148,7 @@ fn urscript_poses_and_calls_over_several_lines_are_read_and_corrected() {
     let Target::Cartesian(t) = &p.motions[0].target else {
         panic!("p1 is Cartesian")
     };
-    assert_eq!(t.fields[1].span.line, 4);
+    assert_eq!(t.fields[1].span.line(), 4);
     assert_identity(&p);
     let c = correction();
     let out = run(&p, &c);

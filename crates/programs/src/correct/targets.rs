@@ -28,8 +28,8 @@ impl Ctx<'_> {
     fn printed(&self, span: &Span) -> String {
         self.program
             .files
-            .get(span.file)
-            .and_then(|f| f.bytes.get(span.byte_start..span.byte_end))
+            .get(span.file())
+            .and_then(|f| f.bytes.get(span.byte_start()..span.byte_end()))
             .map(|b| String::from_utf8_lossy(b).into_owned())
             .unwrap_or_default()
     }

@@ -229,9 +229,9 @@ fn pseudo_instruction(
     } else if let Some((at, _)) = after(b"///RCONF") {
         let fields = numbers(file, index, at, start + t.len())?;
         let (first, last) = (fields[0].span, fields[fields.len() - 1].span);
-        let span = file.span(index, first.byte_start, last.byte_end);
+        let span = file.span(index, first.byte_start(), last.byte_end());
         let text =
-            String::from_utf8_lossy(&file.bytes[span.byte_start..span.byte_end]).into_owned();
+            String::from_utf8_lossy(&file.bytes[span.byte_start()..span.byte_end()]).into_owned();
         state.rconf = Some((text, span));
     } else {
         let word = t.split(|c| c.is_ascii_whitespace()).next().unwrap_or(t);

@@ -381,7 +381,7 @@ impl<'a> Parser<'a> {
             c.expect(b']', "']'")?;
             if n.value < 0.0 || n.value.fract() != 0.0 || n.value > 1024.0 {
                 return Err(ProgramError::Syntax {
-                    at: c.file.location(n.span.byte_start),
+                    at: c.file.location(n.span.byte_start()),
                     reason: format!("{kind}_DATA index must be a whole number"),
                 });
             }

@@ -316,14 +316,7 @@ pub(super) fn robtarget(
         return Ok(None);
     };
     let mut values = [0i32; 4];
-    let mut spans = [Span {
-        file: 0,
-        line: 0,
-        col_start: 0,
-        col_end: 0,
-        byte_start: 0,
-        byte_end: 0,
-    }; 4];
+    let mut spans = [Span::new(0, 0, (0, 0), (0, 0)); 4];
     for (k, c) in cf.iter().enumerate() {
         if c.value.fract() != 0.0 || c.value.abs() > 1e6 {
             return Err(parse_error(
