@@ -4,8 +4,7 @@ use numpy::IntoPyArray;
 use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use robocal_io::Report;
-use robocal_pathregen::{Params, Path, Waypoint, follow_path};
+use robocal_pathregen::{Params, Path, Waypoint};
 
 use crate::convert::{self, ArrayIn};
 use crate::error;
@@ -128,8 +127,19 @@ pub fn check<'py>(
     };
     let (json, joints) = py
         .detach(|| -> Result<(String, Option<Joints>), String> {
-            let regen = follow_path(rs, &path, &start, &params).map_err(|e| e.to_string())?;
-            let report = Report::new(&regen, rs.name());
+            // The facade's check, as `robocal check --start-joints` runs it: from the given
+            // joints, on their branch (no search of other branches).
+            let search = robocal::check_path_with_progress(
+                rs,
+                &path,
+                Some(&start),
+                &params,
+                false,
+                &robocal::progress::NoProgress,
+            )
+            .map_err(|e| e.to_string())?;
+            let report = robocal::report_of(&search, rs, Some(&start));
+            let regen = &search.chosen;
             let json = serde_json::to_string(&report).map_err(|e| format!("internal: {e}"))?;
             let joints = include_joints.then(|| {
                 (

@@ -108,6 +108,9 @@ def test_check_feasible_line(indy7):
     assert joints.shape == (101, 6)
     np.testing.assert_allclose(indy7.fk(joints[-1])[:3, 3], end[:3, 3], atol=1e-5)
     assert report["waypoint_samples"] == [0, 100]
+    # The report robocal check writes: the given start is stated and kept (no branch change).
+    np.testing.assert_allclose(report["start_joints_given"], q0)
+    assert report["branch_changed"] is False
 
 
 def test_check_rule_and_w0_are_one_parameter_set(indy7):
