@@ -129,15 +129,17 @@ pub fn check<'py>(
         .detach(|| -> Result<(String, Option<Joints>), String> {
             // The facade's check, as `robocal check --start-joints` runs it: from the given
             // joints, on their branch (no search of other branches).
-            let search = robocal::check_path_with_progress(
+            let search = robocal::check_path(
                 rs,
                 &path,
                 Some(&start),
                 &params,
                 false,
+                &robocal::ToolAxis::default(),
                 &robocal::progress::NoProgress,
             )
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| e.to_string())?
+            .search;
             let report = robocal::report_of(&search, rs, Some(&start));
             let regen = &search.chosen;
             let json = serde_json::to_string(&report).map_err(|e| format!("internal: {e}"))?;

@@ -138,7 +138,7 @@ pub struct Cell {
     pub path_frame: PathFrame,
     /// The tool is symmetric about its z axis (`tool_axis_free` in the cell file; default
     /// false): [`calibrate`] may turn it about that axis where the path is not feasible as
-    /// programmed (see [`check_path_tool_axis`]).
+    /// programmed (see [`check_path`]).
     pub tool_axis_free: bool,
     /// The noise of each measured coordinate, m (`[registration] measurement_sigma_mm`):
     /// the sigma of the uncertainty bounds; `None`: estimated from the residuals.
@@ -413,59 +413,24 @@ impl Calibration {
 /// Calibrates with the step rule of `options.params` ([`Params::rule`]), without progress.
 ///
 /// # Errors
-/// As [`calibrate_with`].
+/// As [`calibrate_with_progress`].
 pub fn calibrate(
     cell: &Cell,
     pairs: &PointPairs,
     path: &Path,
     options: &CalibrateOptions,
 ) -> Result<Calibration> {
-    calibrate_with(cell, pairs, path, options, &mut |_, _| {})
+    calibrate_with_progress(cell, pairs, path, options, &robocal_progress::NoProgress)
 }
 
 /// Calibrates `path` (in the cell's or the options' [`PathFrame`]) in `cell` from the
 /// measured `pairs` with the step rule of `options.params` ([`Params::rule`], damped with its
-/// `w0` and `mu0`); `progress(done, total)` is called while the path is followed.
+/// `w0` and `mu0`), reporting to `progress` (the steps of [`check_path`]).
 ///
 /// # Errors
 /// [`Error::Registration`] for pairs that do not determine the work object,
 /// [`Error::Path`] for bad parameters or start joints, or when no start configuration
 /// reaches the first waypoint.
-pub fn calibrate_with(
-    cell: &Cell,
-    pairs: &PointPairs,
-    path: &Path,
-    options: &CalibrateOptions,
-    progress: &mut dyn FnMut(usize, usize),
-) -> Result<Calibration> {
-    calibrate_inner(cell, pairs, path, options, |base_path, start| {
-        let mut follow = |q: &[f64]| -> Result<Regeneration> {
-            Ok(robocal_pathregen::follow_path_with(
-                &cell.robot,
-                base_path,
-                q,
-                &options.params,
-                progress,
-            )?)
-        };
-        check_core(
-            &cell.robot,
-            base_path,
-            start,
-            &options.params,
-            options.allow_branch_change,
-            &options.tool_axis_for(cell),
-            &mut follow,
-            &robocal_progress::NoProgress,
-        )
-    })
-}
-
-/// [`calibrate_with`] reporting to a [`robocal_progress::Progress`] (the steps of
-/// [`check_path_with_progress`]).
-///
-/// # Errors
-/// As [`calibrate_with`].
 pub fn calibrate_with_progress(
     cell: &Cell,
     pairs: &PointPairs,
@@ -474,7 +439,7 @@ pub fn calibrate_with_progress(
     progress: &dyn robocal_progress::Progress,
 ) -> Result<Calibration> {
     calibrate_inner(cell, pairs, path, options, |base_path, start| {
-        check_path_tool_axis(
+        check_path(
             &cell.robot,
             base_path,
             start,
@@ -699,7 +664,7 @@ pub struct ToolAxis {
     pub params: ToolAxisParams,
 }
 
-/// The outcome of [`check_path_tool_axis`]: the branch search and the tool-axis section.
+/// The outcome of [`check_path`]: the branch search and the tool-axis section.
 #[derive(Debug, Clone)]
 pub struct PathCheck {
     /// The regeneration used (chosen branch, rotated when the tool axis was turned) and the
@@ -789,42 +754,6 @@ fn check_core(
     })
 }
 
-/// Follows `path` (robot base frame) from `start`, or on the best IK branch: with a start,
-/// the path is followed from it, and other branches of the first waypoint are tried only when
-/// `allow_branch_change` and the result is infeasible or beyond the allowed deviation (the
-/// branch nearest the given joints among the best is taken); without one every branch of the
-/// first waypoint is tried. The orientation is followed as programmed (see
-/// [`check_path_tool_axis`] for a tool whose axis is free). What `robocal check`,
-/// `regenerate` and `calibrate` run.
-///
-/// # Errors
-/// [`Error::Path`] from the follower or the branch search.
-pub fn check_path(
-    robot: &Robot,
-    path: &Path,
-    start: Option<&[f64]>,
-    params: &Params,
-    allow_branch_change: bool,
-    progress: &mut dyn FnMut(usize, usize),
-) -> Result<BranchSearch> {
-    let mut follow = |q: &[f64]| -> Result<Regeneration> {
-        Ok(robocal_pathregen::follow_path_with(
-            robot, path, q, params, progress,
-        )?)
-    };
-    Ok(check_core(
-        robot,
-        path,
-        start,
-        params,
-        allow_branch_change,
-        &ToolAxis::default(),
-        &mut follow,
-        &robocal_progress::NoProgress,
-    )?
-    .search)
-}
-
 /// Follows `path` from `start` with the progress of the step "following path" (samples,
 /// advanced after every segment) reported to `progress`.
 fn follow_reporting(
@@ -849,47 +778,29 @@ fn follow_reporting(
     Ok(regen?)
 }
 
-/// [`check_path`] reporting to `progress`: a step "following path" (samples, advanced after
-/// every segment) for the given start, then a step "branch search" (branches) when the
-/// search runs, and "branch search (to the end)" when no branch is feasible and the branches
-/// stopped at their first infeasible segment are followed on. [`check_path`] with a closure is the same without the trait.
+/// Follows `path` (robot base frame) from `start`, or on the best IK branch, with the step
+/// rule of `params`: what `robocal check`, `regenerate`, `calibrate` and Python's `check` run.
+///
+/// With a start, the path is followed from it, and other branches of the first waypoint are
+/// tried only when `allow_branch_change` and the result is infeasible or beyond the allowed
+/// deviation (the branch nearest the given joints among the best is taken); without one every
+/// branch of the first waypoint is tried. With the tool axis free (`tool_axis`): the path is
+/// first followed as programmed, measured without counting turns about the tool axis, and kept
+/// unchanged when it is feasible within the allowed deviation; otherwise the rotation about
+/// the tool axis is searched ([`robocal_pathregen::search_tool_axis`], a step "tool-axis
+/// search") on the same start, and with `allow_branch_change` the other branches are tried as
+/// well, the given start's result kept unless another branch's is better. With the axis not
+/// free the orientation is followed as programmed.
+///
+/// Progress goes to `progress`: a step "following path" (samples, advanced after every
+/// segment) for each follow, "branch search" (branches) when the search runs, and "branch
+/// search (to the end)" when no branch is feasible and the branches stopped at their first
+/// infeasible segment are followed on.
 ///
 /// # Errors
-/// As [`check_path`].
-pub fn check_path_with_progress(
-    robot: &Robot,
-    path: &Path,
-    start: Option<&[f64]>,
-    params: &Params,
-    allow_branch_change: bool,
-    progress: &dyn robocal_progress::Progress,
-) -> Result<BranchSearch> {
-    Ok(check_path_tool_axis(
-        robot,
-        path,
-        start,
-        params,
-        allow_branch_change,
-        &ToolAxis::default(),
-        progress,
-    )?
-    .search)
-}
-
-/// [`check_path_with_progress`] with the tool axis treated as `tool_axis` says. With the axis
-/// free: the path is first followed as programmed (from the given start, or on the best
-/// branch), measured without counting turns about the tool axis, and kept unchanged when it
-/// is feasible within the allowed deviation; otherwise the rotation about the tool axis is
-/// searched ([`robocal_pathregen::search_tool_axis`], a step "tool-axis search") on the same
-/// start. With `allow_branch_change` and the given start still not good, the other branches
-/// are tried (as programmed, then with the rotation search on the chosen one), and the given
-/// start's result is kept unless the other branch's is better. With the axis not free this
-/// is [`check_path_with_progress`].
-///
-/// # Errors
-/// As [`check_path`]; [`Error::Path`] for bad tool-axis parameters.
+/// [`Error::Path`] from the follower, the branch search or bad tool-axis parameters.
 #[allow(clippy::too_many_arguments)]
-pub fn check_path_tool_axis(
+pub fn check_path(
     robot: &Robot,
     path: &Path,
     start: Option<&[f64]>,

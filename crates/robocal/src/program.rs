@@ -33,7 +33,7 @@ use robocal_programs::{
 
 use crate::{
     CalibrateOptions, Calibration, Cell, Error, PathCheck, PathFrame, Result, ToolAxis,
-    calibrate_with_progress, check_path_tool_axis, report_of_check,
+    calibrate_with_progress, check_path, report_of_check,
 };
 
 mod lines;
@@ -315,13 +315,13 @@ pub struct CheckSetup<'a> {
 /// program line; what `robocal check --program` runs.
 ///
 /// # Errors
-/// As [`check_path_tool_axis`].
+/// As [`check_path`].
 pub fn check_program(
     path: &ProgramPath,
     setup: &CheckSetup<'_>,
     progress: &dyn robocal_progress::Progress,
 ) -> Result<ProgramCheck> {
-    let check = check_path_tool_axis(
+    let check = check_path(
         setup.robot,
         &path.path,
         setup.start,

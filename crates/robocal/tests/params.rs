@@ -5,7 +5,7 @@
 
 use robocal::pathregen::Sample;
 use robocal::prelude::*;
-use robocal::{check_path, report_of};
+use robocal::{ToolAxis, check_path, report_of};
 
 /// A wrist-singular pose of the indy7 (J5 = 0).
 const Q_SINGULAR: [f64; 6] = [0.3, -0.2, -1.4, 0.4, 0.0, 0.2];
@@ -37,7 +37,17 @@ fn checked(
     start: &[f64],
     params: &Params,
 ) -> (Regeneration, serde_json::Value) {
-    let search = check_path(robot, path, Some(start), params, false, &mut |_, _| {}).unwrap();
+    let search = check_path(
+        robot,
+        path,
+        Some(start),
+        params,
+        false,
+        &ToolAxis::default(),
+        &robocal::progress::NoProgress,
+    )
+    .unwrap()
+    .search;
     let report = report_of(&search, robot, Some(start));
     let json = serde_json::from_str(&report.to_json()).unwrap();
     (search.chosen, json)
@@ -121,5 +131,7 @@ fn the_rule_of_the_params_is_the_rule_followed_and_reported() {
         rule: robocal::ik::StepRuleKind::Newton,
         ..Params::default()
     };
-    assert!(check_path(&panda, &p7, Some(&q7), &newton, false, &mut |_, _| {}).is_err());
+    let none = &robocal::progress::NoProgress;
+    let axis = ToolAxis::default();
+    assert!(check_path(&panda, &p7, Some(&q7), &newton, false, &axis, none).is_err());
 }

@@ -4,7 +4,7 @@
 
 use robocal::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use robocal::prelude::*;
-use robocal::{CalibrateOptions, Cell, ToolAxis, calibrate, check_path, check_path_tool_axis};
+use robocal::{CalibrateOptions, Cell, ToolAxis, calibrate, check_path};
 
 const Q_SINGULAR: [f64; 6] = [0.3, -0.2, -1.4, 0.4, 0.0, 0.2];
 
@@ -87,8 +87,9 @@ fn check_path_is_the_not_free_check() {
     let robot = builtin("indy7").unwrap().with_tool(torch()).unwrap();
     let (path, start) = line(&robot);
     let params = Params::default();
-    let plain = check_path(&robot, &path, Some(&start), &params, false, &mut |_, _| {}).unwrap();
-    let not_free = check_path_tool_axis(
+    // Not free: the path followed as programmed from the start, as the follower does it.
+    let plain = robocal::pathregen::follow_path(&robot, &path, &start, &params).unwrap();
+    let not_free = check_path(
         &robot,
         &path,
         Some(&start),
@@ -98,7 +99,7 @@ fn check_path_is_the_not_free_check() {
         &robocal::progress::NoProgress,
     )
     .unwrap();
-    assert_eq!(not_free.search.chosen.joints, plain.chosen.joints);
+    assert_eq!(not_free.search.chosen.joints, plain.joints);
     assert!(!not_free.tool_axis.free && !not_free.tool_axis.searched);
-    assert!(!plain.chosen.verdict().feasible);
+    assert!(!plain.verdict().feasible);
 }

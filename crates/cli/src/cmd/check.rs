@@ -299,7 +299,7 @@ pub(crate) fn run_check(
         );
     }
     let bars = TerminalProgress::new(opts.quiet);
-    let search = robocal::check_path_tool_axis(
+    let search = robocal::check_path(
         robot,
         path,
         start,
