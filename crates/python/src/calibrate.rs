@@ -58,13 +58,15 @@ pub(crate) fn point_pairs(
 /// places the CAD work object in the robot base frame. The real work object is fitted with
 /// `method` (rigid, similarity, affine, three-point), the path is moved onto it and followed
 /// with closed-loop IK from `start_q` (or, without it, on the best IK branch; with
-/// `allow_branch_change` other branches of `start_q` are tried when the result is infeasible).
+/// `allow_branch_change` other branches of `start_q` are tried when the result is infeasible),
+/// with the step rule `rule` (a `robocal ik --rule` name; default `wdls`) damped from `w0` and
+/// `mu0` (eq 3.17; the library's defaults 0.01 and 0.1).
 ///
 /// Returns `(report, base_path)`: the report.json document as a dict, with a `calibration`
 /// section (`base_from_real`, `base_correction`, residuals, per-waypoint corrections in m),
 /// and the corrected path as an (n, 4, 4) array in the robot base frame, metres.
 #[pyfunction]
-#[pyo3(signature = (robot, base_pts, object_pts, path_poses, base_from_virtual, *, start_q=None, method="rigid", moves=None, allow_branch_change=false, step_length_m=None, step_angle_rad=None, max_deviation_position_m=None, max_deviation_rotation_rad=None, max_joint_step_rad=None))]
+#[pyo3(signature = (robot, base_pts, object_pts, path_poses, base_from_virtual, *, start_q=None, method="rigid", moves=None, allow_branch_change=false, rule=None, w0=None, mu0=None, step_length_m=None, step_angle_rad=None, max_deviation_position_m=None, max_deviation_rotation_rad=None, max_joint_step_rad=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
     py: Python<'py>,
@@ -77,6 +79,9 @@ pub fn calibrate<'py>(
     method: &str,
     moves: Option<&str>,
     allow_branch_change: bool,
+    rule: Option<&str>,
+    w0: Option<f64>,
+    mu0: Option<f64>,
     step_length_m: Option<f64>,
     step_angle_rad: Option<f64>,
     max_deviation_position_m: Option<f64>,
@@ -97,8 +102,15 @@ pub fn calibrate<'py>(
     let mut cell = Cell::new(rs.clone(), bfv);
     cell.method = method;
     let d = Params::default();
+    let rule = match rule {
+        Some(name) => name.parse().map_err(error)?,
+        None => d.rule,
+    };
     let options = CalibrateOptions {
         params: Params {
+            rule,
+            w0: w0.unwrap_or(d.w0),
+            mu0: mu0.unwrap_or(d.mu0),
             step_length_m: step_length_m.unwrap_or(d.step_length_m),
             step_angle_rad: step_angle_rad.unwrap_or(d.step_angle_rad),
             max_deviation_position_m: max_deviation_position_m

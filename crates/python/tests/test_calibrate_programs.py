@@ -102,6 +102,17 @@ def test_calibrate_moves_path_onto_real_object(indy7):
     assert report["max_position_deviation_m"] < 1e-5
 
 
+def test_calibrate_takes_the_rule_and_w0_as_one_parameter_set(indy7):
+    q0, bfv, bfr, base, obj, path = calibration_case(indy7)
+    report, _ = robocal.calibrate(indy7, base, obj, path, bfv, start_q=q0, rule="dls-manip", w0=0.02)
+    assert report["rule"] == "dls-manip" and report["params"]["rule"] == "dls-manip"
+    assert report["params"]["w0"] == pytest.approx(0.02)
+    with pytest.raises(robocal.RobocalError, match="unknown step rule 'nope'"):
+        robocal.calibrate(indy7, base, obj, path, bfv, rule="nope")
+    with pytest.raises(robocal.RobocalError, match="w0"):
+        robocal.calibrate(indy7, base, obj, path, bfv, start_q=q0, w0=-1.0)
+
+
 def test_calibrate_without_start_searches_branches(indy7):
     q0, bfv, bfr, base, obj, path = calibration_case(indy7)
     report, base_path = robocal.calibrate(indy7, base, obj, path, bfv, moves="LLJ")
