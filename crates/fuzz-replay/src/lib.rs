@@ -142,7 +142,8 @@ pub fn program_inform(data: &[u8]) {
 }
 
 /// Parses `files` with `dialect`; an accepted program has finite targets, every number's
-/// span inside its file, and is written back byte for byte by `apply_edits` without edits.
+/// span inside its file, is written back byte for byte by `apply_edits` without edits, and
+/// is corrected without a panic ([`corrections`]).
 fn program(dialect: &str, files: Vec<SourceFile>) {
     let originals: Vec<Vec<u8>> = files.iter().map(|f| f.bytes.clone()).collect();
     let Ok(program) = robocal_programs::parse_program(dialect, files) else {
@@ -162,6 +163,49 @@ fn program(dialect: &str, files: Vec<SourceFile>) {
             "{dialect}: file {} written back without edits differs from its input",
             i + 1
         );
+    }
+    corrections(dialect, &program);
+}
+
+/// Every motion corrected in both modes, by the identity and by a small rigid motion: a
+/// correction either refuses with an error or gives one verdict per motion, never a panic.
+fn corrections(dialect: &str, program: &Program) {
+    use robocal_programs::{CorrectionInput, CorrectionOptions, Mode, Scope, correct_motions};
+    let frames = std::collections::HashMap::new();
+    let small = Isometry3::from_parts(
+        Translation3::new(0.003, -0.002, 0.001),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.01),
+    );
+    let all = CorrectionOptions {
+        scope: Scope::All,
+        ..CorrectionOptions::default()
+    };
+    for c in [Isometry3::identity(), small] {
+        for mode in [Mode::Targets, Mode::Frame] {
+            for options in [&all, &CorrectionOptions::default()] {
+                let input = CorrectionInput {
+                    correction: &c,
+                    frames: &frames,
+                    robot: None,
+                };
+                if let Ok(out) = correct_motions(program, mode, input, options, &[]) {
+                    assert_eq!(
+                        out.motions.len(),
+                        program.motions.len(),
+                        "{dialect}: a correction gave another number of verdicts than motions"
+                    );
+                    if c == Isometry3::identity() {
+                        for (f, o) in program.files.iter().zip(&out.files) {
+                            assert!(
+                                f.bytes == o.bytes,
+                                "{dialect}: an identity correction ({mode:?}) changed {}",
+                                f.name
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 }
 

@@ -143,16 +143,73 @@ pub fn encode_pose(
                 AngleUnit::Rad => (1.0, 2.0 * std::f64::consts::PI),
                 AngleUnit::Deg => (180.0 / std::f64::consts::PI, 360.0),
             };
-            for (i, x) in v.iter_mut().enumerate().skip(3) {
+            for x in v.iter_mut().skip(3) {
                 *x *= af;
-                if let Some(o) = old.get(i) {
-                    let k = ((o - *x) / turn).round();
-                    *x += k * turn;
-                }
+            }
+            if old.len() == 6 {
+                nearest_euler(&mut v[3..6], &old[3..6], turn);
             }
         }
     }
     v
+}
+
+/// The Euler triple `e` (the second of the three is the rotation about y, in both Z-Y-X
+/// conventions) as the equivalent triple nearest the printed one `old`: each angle a whole
+/// number of turns `turn` from where the decomposition put it, and of the two triples that
+/// give every rotation, `(a, b, c)` and `(a + turn/2, turn/2 - b, c + turn/2)`, the nearer.
+/// A printed `B 96` stays a `B` beyond a quarter turn instead of becoming `B 84` with the
+/// other two angles half a turn away.
+fn nearest_euler(e: &mut [f64], old: &[f64], turn: f64) {
+    let half = turn / 2.0;
+    let wrap = |x: f64, o: f64| x + ((o - x) / turn).round() * turn;
+    let first = [wrap(e[0], old[0]), wrap(e[1], old[1]), wrap(e[2], old[2])];
+    let second = [
+        wrap(e[0] + half, old[0]),
+        wrap(half - e[1], old[1]),
+        wrap(e[2] + half, old[2]),
+    ];
+    let distance = |t: &[f64; 3]| (0..3).map(|i| (t[i] - old[i]).powi(2)).sum::<f64>();
+    let best = if distance(&second) < distance(&first) {
+        second
+    } else {
+        first
+    };
+    e.copy_from_slice(&best);
+}
+
+/// The pose the printed `fields` (in `encoding`) stand for, SI; `None` when they are not a
+/// pose of the convention (wrong count, not finite, a zero quaternion).
+fn printed_pose(encoding: &PoseEncoding, fields: &[NumberField]) -> Option<Isometry3<f64>> {
+    if fields.len() != encoding.convention.len() {
+        return None;
+    }
+    let lf = match encoding.length {
+        LengthUnit::M => 1.0,
+        LengthUnit::Mm => 1e-3,
+    };
+    let af = match encoding.angle {
+        AngleUnit::Rad => 1.0,
+        AngleUnit::Deg => std::f64::consts::PI / 180.0,
+    };
+    let angles = encoding.convention != PoseConvention::Quaternion;
+    let v: Vec<f64> = fields
+        .iter()
+        .enumerate()
+        .map(|(i, f)| match i {
+            0..=2 => f.value * lf,
+            _ if angles => f.value * af,
+            _ => f.value,
+        })
+        .collect();
+    robocal_kinematics::pose::pose_from_vector(encoding.convention, &v).ok()
+}
+
+/// Whether two poses are the same to round-off (1e-12 m, 1e-12 rad): a correction that gives
+/// back the printed pose up to the last bits of a double.
+fn same_pose(a: &Isometry3<f64>, b: &Isometry3<f64>) -> bool {
+    (a.translation.vector - b.translation.vector).norm() <= 1e-12
+        && a.rotation.angle_to(&b.rotation) <= 1e-12
 }
 
 /// The edits turning the printed pose `fields` (in `encoding`) into `pose` (SI).
@@ -178,6 +235,13 @@ pub fn pose_edits(
                 encoding.convention.len()
             ),
         });
+    }
+    // A pose the correction leaves where it was (an identity correction, or one that does not
+    // move this frame) keeps every printed number: re-encoding it could print another
+    // representation of the same pose (a second Euler triple, a rotation vector a number of
+    // turns shorter), which the robot would run the same but which is not byte-identical.
+    if printed_pose(encoding, fields).is_some_and(|p| same_pose(&p, pose)) {
+        return Ok(Vec::new());
     }
     let values = encode_pose(encoding, fields, pose);
     // A printed quaternion need not be exactly unit (`0.7071068` twice); when the rotation it
@@ -489,6 +553,38 @@ fn check_overlap(program: &Program, a: &Replacement<'_>, b: &Replacement<'_>) ->
 mod tests {
     use super::*;
     use crate::model::SourceFile;
+
+    /// The two Euler triples `nearest_euler` chooses between are the same rotation, in both
+    /// Z-Y-X conventions, for angles all over the circle.
+    #[test]
+    fn the_second_euler_triple_is_the_same_rotation() {
+        use robocal_kinematics::pose::pose_from_vector;
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 * std::f64::consts::PI
+                - std::f64::consts::PI
+        };
+        for convention in [PoseConvention::Rpy, PoseConvention::KukaAbc] {
+            for _ in 0..200 {
+                let (a, b, c) = (next(), next(), next());
+                let pi = std::f64::consts::PI;
+                let one = pose_from_vector(convention, &[0.0, 0.0, 0.0, a, b, c]).unwrap();
+                let two =
+                    pose_from_vector(convention, &[0.0, 0.0, 0.0, a + pi, pi - b, c + pi]).unwrap();
+                assert!(
+                    one.rotation.angle_to(&two.rotation) < 1e-12,
+                    "{convention:?} {a} {b} {c}"
+                );
+            }
+        }
+        // A triple beyond a quarter turn stays there.
+        let mut e = [180.0, 84.0, 360.0];
+        nearest_euler(&mut e, &[0.0, 96.0, 180.0], 360.0);
+        assert_eq!(e, [0.0, 96.0, 180.0]);
+    }
 
     #[test]
     fn format_has_no_negative_zero_and_no_exponent() {

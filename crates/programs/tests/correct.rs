@@ -451,3 +451,70 @@ fn fanuc_turn_numbers_are_recomputed_from_the_reached_joints() {
         out.notes
     );
 }
+
+/// A KUKA orientation printed with `B` beyond a quarter turn (`B 96`): an identity correction
+/// leaves the file byte-identical, and a small correction keeps the printed triple's branch
+/// (`B` near 96, not `B 84` with `A` and `C` half a turn away) while the pose is the corrected
+/// one (Rz(A) Ry(B) Rx(C), against nalgebra).
+#[test]
+fn a_kuka_b_beyond_a_quarter_turn_keeps_its_triple() {
+    let text = "DEF p( )\n  $BASE = {X 0, Y 0, Z 0, A 0, B 0, C 0}\n  LIN {X 500.0, Y 20.0, Z 300.0, A 10.0, B 96.0, C 170.0}\nEND\n";
+    let p = robocal_programs::parse_program(
+        "krl",
+        vec![robocal_programs::SourceFile::new(
+            "p.src",
+            text.as_bytes().to_vec(),
+        )],
+    )
+    .unwrap();
+    let frames = HashMap::new();
+    let run = |c: &Isometry3<f64>| {
+        let input = robocal_programs::CorrectionInput {
+            correction: c,
+            frames: &frames,
+            robot: None,
+        };
+        let options = robocal_programs::CorrectionOptions {
+            scope: robocal_programs::Scope::All,
+            ..Default::default()
+        };
+        robocal_programs::correct_motions(&p, robocal_programs::Mode::Targets, input, &options, &[])
+            .unwrap()
+    };
+    let same = run(&Isometry3::identity());
+    assert_eq!(same.files[0].bytes, text.as_bytes());
+    let c = Isometry3::from_parts(
+        Translation3::new(0.002, -0.001, 0.0005),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.2_f64.to_radians()),
+    );
+    let out = run(&c);
+    let new = String::from_utf8(out.files[0].bytes.clone()).unwrap();
+    let line = new.lines().nth(2).unwrap();
+    let num = |key: &str| -> f64 {
+        let at = line.find(&format!("{key} ")).unwrap() + key.len() + 1;
+        line[at..]
+            .split([',', '}'])
+            .next()
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap()
+    };
+    assert!((num("B") - 96.0).abs() < 1.0, "{line}");
+    let kuka = |x: f64, y: f64, z: f64, a: f64, b: f64, cc: f64| {
+        Isometry3::from_parts(
+            Translation3::new(x / 1e3, y / 1e3, z / 1e3),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a.to_radians())
+                * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), b.to_radians())
+                * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), cc.to_radians()),
+        )
+    };
+    let want = c * kuka(500.0, 20.0, 300.0, 10.0, 96.0, 170.0);
+    let got = kuka(num("X"), num("Y"), num("Z"), num("A"), num("B"), num("C"));
+    assert!(
+        (got.translation.vector - want.translation.vector).norm() < 2e-6,
+        "{line}"
+    );
+    // Each angle is written with its printed decimals unless that is more than 0.001 deg off.
+    assert!(got.rotation.angle_to(&want.rotation) < 3.0 * 0.001_f64.to_radians(), "{line}");
+}
