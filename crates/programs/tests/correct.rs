@@ -516,5 +516,8 @@ fn a_kuka_b_beyond_a_quarter_turn_keeps_its_triple() {
         "{line}"
     );
     // Each angle is written with its printed decimals unless that is more than 0.001 deg off.
-    assert!(got.rotation.angle_to(&want.rotation) < 3.0 * 0.001_f64.to_radians(), "{line}");
+    assert!(
+        got.rotation.angle_to(&want.rotation) < 3.0 * 0.001_f64.to_radians(),
+        "{line}"
+    );
 }
