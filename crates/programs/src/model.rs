@@ -696,6 +696,23 @@ impl Program {
             .map(|k| &self.parameter_frames[k])
     }
 
+    /// One call of a [`ParameterFrames`] as messages name it: `wA at m.mod:9` (`wobj0` for
+    /// the robot base frame).
+    pub fn call_site(&self, call: &CallFrame) -> String {
+        let frame = call.frame.as_ref().map_or("wobj0", |f| f.name.as_str());
+        let file = self.files.get(call.file).map_or("", |f| f.name.as_str());
+        format!("{frame} at {file}:{}", call.line)
+    }
+
+    /// The calls of `calls` as [`Program::call_site`] names them, comma-separated.
+    pub fn call_sites<'a>(&self, calls: impl IntoIterator<Item = &'a CallFrame>) -> String {
+        calls
+            .into_iter()
+            .map(|c| self.call_site(c))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// The frame the checked path takes motion `motion` in: its own, or for a frame each call
     /// sets, that of the first call (where the path follows the routine).
     pub fn checked_frame(&self, motion: usize) -> Option<&Option<FrameRef>> {

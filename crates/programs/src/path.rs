@@ -287,14 +287,10 @@ fn target_in_base(
 /// What the path says of a motion whose frame each call sets: it is checked in the frame of
 /// the first call, and the other calls are not checked.
 fn first_call_note(program: &Program, per_call: &crate::model::ParameterFrames) -> String {
-    let name = |f: &Option<FrameRef>| f.as_ref().map_or("wobj0", |f| f.name.as_str()).to_string();
-    let place = |c: &crate::model::CallFrame| {
-        let file = program.files.get(c.file).map_or("", |f| f.name.as_str());
-        format!("{} at {file}:{}", name(&c.frame), c.line)
-    };
-    let mut calls = per_call.calls.iter();
-    let first = calls.next().map(place).unwrap_or_default();
-    let others = calls.map(place).collect::<Vec<_>>().join(", ");
+    let (first, others) = per_call.calls.split_first().map_or_else(
+        || (String::new(), String::new()),
+        |(first, others)| (program.call_site(first), program.call_sites(others)),
+    );
     format!(
         "the work object is a routine parameter that the calls set differently: the path takes \
          this motion in the frame of the first call ({first}); the calls with {others} are not \

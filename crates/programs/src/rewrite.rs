@@ -91,10 +91,7 @@ pub fn encode_pose(
     pose: &Isometry3<f64>,
 ) -> Vec<f64> {
     let mut v = vector_from_pose(encoding.convention, pose);
-    let lf = match encoding.length {
-        LengthUnit::M => 1.0,
-        LengthUnit::Mm => 1000.0,
-    };
+    let (lf, af) = file_units_per_si(encoding);
     for x in v.iter_mut().take(3) {
         *x *= lf;
     }
@@ -111,10 +108,6 @@ pub fn encode_pose(
             }
         }
         PoseConvention::RotationVector => {
-            let af = match encoding.angle {
-                AngleUnit::Rad => 1.0,
-                AngleUnit::Deg => 180.0 / std::f64::consts::PI,
-            };
             let r = Vector3::new(v[3], v[4], v[5]);
             let angle = r.norm();
             let mut best = r;
@@ -139,9 +132,9 @@ pub fn encode_pose(
             }
         }
         PoseConvention::Rpy | PoseConvention::KukaAbc => {
-            let (af, turn) = match encoding.angle {
-                AngleUnit::Rad => (1.0, 2.0 * std::f64::consts::PI),
-                AngleUnit::Deg => (180.0 / std::f64::consts::PI, 360.0),
+            let turn = match encoding.angle {
+                AngleUnit::Rad => 2.0 * std::f64::consts::PI,
+                AngleUnit::Deg => 360.0,
             };
             for x in v.iter_mut().skip(3) {
                 *x *= af;
@@ -178,27 +171,33 @@ fn nearest_euler(e: &mut [f64], old: &[f64], turn: f64) {
     e.copy_from_slice(&best);
 }
 
+/// The file's length and angle units per SI unit (per metre, per radian) in `encoding`.
+fn file_units_per_si(encoding: &PoseEncoding) -> (f64, f64) {
+    let lf = match encoding.length {
+        LengthUnit::M => 1.0,
+        LengthUnit::Mm => 1000.0,
+    };
+    let af = match encoding.angle {
+        AngleUnit::Rad => 1.0,
+        AngleUnit::Deg => 180.0 / std::f64::consts::PI,
+    };
+    (lf, af)
+}
+
 /// The pose the printed `fields` (in `encoding`) stand for, SI; `None` when they are not a
 /// pose of the convention (wrong count, not finite, a zero quaternion).
 fn printed_pose(encoding: &PoseEncoding, fields: &[NumberField]) -> Option<Isometry3<f64>> {
     if fields.len() != encoding.convention.len() {
         return None;
     }
-    let lf = match encoding.length {
-        LengthUnit::M => 1.0,
-        LengthUnit::Mm => 1e-3,
-    };
-    let af = match encoding.angle {
-        AngleUnit::Rad => 1.0,
-        AngleUnit::Deg => std::f64::consts::PI / 180.0,
-    };
+    let (lf, af) = file_units_per_si(encoding);
     let angles = encoding.convention != PoseConvention::Quaternion;
     let v: Vec<f64> = fields
         .iter()
         .enumerate()
         .map(|(i, f)| match i {
-            0..=2 => f.value * lf,
-            _ if angles => f.value * af,
+            0..=2 => f.value / lf,
+            _ if angles => f.value / af,
             _ => f.value,
         })
         .collect();

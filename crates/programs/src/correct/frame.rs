@@ -4,8 +4,8 @@
 
 use nalgebra::Isometry3;
 
-use super::scope::in_frame;
-use super::{Ctx, Verdict, frame_label, increment_start, is_cartesian, is_current_position};
+use super::scope::call_in_scope;
+use super::{Ctx, Verdict, increment_start, is_cartesian, is_current_position};
 use crate::error::{PoseMismatch, ProgramError, Result};
 use crate::model::{CallFrame, FrameRef, FrameSource, Motion, ParameterFrames, Program, Target};
 use crate::rewrite::pose_edits;
@@ -65,24 +65,17 @@ fn per_call_verdict(
     if m.issues.iter().any(|x| *x != per_call.issue) {
         return None;
     }
-    let place = |c: &CallFrame| {
-        let file = program.files.get(c.file).map_or("", |f| f.name.as_str());
-        format!("{} at {file}:{}", frame_label(&c.frame), c.line)
-    };
-    let (moved, other): (Vec<&CallFrame>, Vec<&CallFrame>) = per_call
-        .calls
-        .iter()
-        .partition(|c| wo.as_ref().is_none_or(|w| in_frame(&c.frame, w)));
-    let list = |cs: &[&CallFrame]| cs.iter().map(|c| place(c)).collect::<Vec<_>>().join(", ");
+    let (moved, other): (Vec<&CallFrame>, Vec<&CallFrame>) =
+        per_call.calls.iter().partition(|c| call_in_scope(c, wo));
     let mut reason = format!(
         "its work object is a routine parameter: corrected through the frame of each call \
          that passes the work object ({})",
-        list(&moved)
+        program.call_sites(moved)
     );
     if !other.is_empty() {
         reason.push_str(&format!(
             "; left as is in the calls with another frame ({})",
-            list(&other)
+            program.call_sites(other)
         ));
     }
     Some((Verdict::CorrectedThroughFrame, reason))
@@ -105,7 +98,7 @@ fn used_frames(
         if m.frame_source == FrameSource::Parameter {
             // The work objects the calls pass, where each call names one: those in scope.
             for c in program.parameter_frames_of(i).map_or(&[][..], |p| &p.calls) {
-                if wo.as_ref().is_none_or(|w| in_frame(&c.frame, w)) {
+                if call_in_scope(c, wo) {
                     use_frame(&c.frame, &mut undeclared, &mut decls);
                 }
             }

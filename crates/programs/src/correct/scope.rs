@@ -3,7 +3,7 @@
 
 use super::{CorrectionOptions, Scope, frame_label};
 use crate::error::{ProgramError, Result};
-use crate::model::{FrameRef, FrameSource, Motion, MoveKind, Program, Target};
+use crate::model::{CallFrame, FrameRef, FrameSource, Motion, MoveKind, Program, Target};
 
 /// The motion has a Cartesian end point or via point.
 pub(super) fn is_cartesian(m: &Motion) -> bool {
@@ -134,7 +134,9 @@ pub(super) fn in_scope(
                 match some_call(i) {
                     Some(false) => Err(format!(
                         "other frame in every call ({}; work object {wo_name})",
-                        call_frames(program, i)
+                        program.call_sites(
+                            program.parameter_frames_of(i).map_or(&[][..], |p| &p.calls)
+                        )
                     )),
                     // Some call passes the work object, or the calls are not all named.
                     _ => Ok(()),
@@ -168,18 +170,8 @@ pub(super) fn in_frame(frame: &Option<FrameRef>, wo: &Option<String>) -> bool {
     }
 }
 
-/// The frames the calls pass to motion `i`, with each call's place: `wA at m.mod:9, wB at
-/// m.mod:10`.
-pub(super) fn call_frames(program: &Program, i: usize) -> String {
-    let Some(p) = program.parameter_frames_of(i) else {
-        return String::new();
-    };
-    p.calls
-        .iter()
-        .map(|c| {
-            let file = program.files.get(c.file).map_or("", |f| f.name.as_str());
-            format!("{} at {file}:{}", frame_label(&c.frame), c.line)
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
+/// Whether `call` passes a frame in scope: the work object `wo`, or any frame for
+/// [`Scope::All`](super::Scope::All) (`wo` `None`).
+pub(super) fn call_in_scope(call: &CallFrame, wo: &Option<Option<String>>) -> bool {
+    wo.as_ref().is_none_or(|w| in_frame(&call.frame, w))
 }

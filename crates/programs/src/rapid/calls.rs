@@ -147,10 +147,10 @@ struct Walk<'a> {
     order: Vec<usize>,
     seen: Vec<bool>,
     /// Per motion: the work object each call passes, and the call's place.
-    passed: HashMap<usize, Vec<(Option<String>, usize, usize)>>,
+    passed: HashMap<usize, Vec<Passed>>,
     /// Per motion whose end point is a parameter: the target each call passes, and the
     /// call's place.
-    targets: HashMap<usize, Vec<(Option<String>, usize, usize)>>,
+    targets: HashMap<usize, Vec<Passed>>,
     /// Calls not followed (recursive or too deep): file and line.
     stopped: Vec<(usize, usize)>,
     /// The routines being walked, outermost first.
@@ -267,44 +267,13 @@ impl Walk<'_> {
 /// that reach it pass: the one work object when all pass the same; else an issue naming each
 /// call and, when every call names its work object, the frame per call
 /// ([`ParameterFrames`]).
-fn parameter_frame(
-    i: usize,
-    passed: &[(Option<String>, usize, usize)],
-    files: &[SourceFile],
-    out: &mut Collected,
-) {
-    let file_name = |f: usize| files.get(f).map_or("", |x| x.name.as_str());
+fn parameter_frame(i: usize, passed: &[Passed], files: &[SourceFile], out: &mut Collected) {
     let Some(param) = out.motions[i].frame.as_ref().map(|f| f.name.clone()) else {
         return;
     };
-    let mut names: Vec<Option<String>> = Vec::new();
-    for (p, _, _) in passed {
-        let key = p.as_ref().map(|n| n.to_ascii_lowercase());
-        if !names
-            .iter()
-            .any(|n| n.as_ref().map(|x| x.to_ascii_lowercase()) == key)
-        {
-            names.push(p.clone());
-        }
-    }
-    // Each call once, in the order the walk made them.
-    let mut calls: Vec<&(Option<String>, usize, usize)> = Vec::new();
-    for c in passed {
-        if !calls.iter().any(|d| (d.1, d.2) == (c.1, c.2)) {
-            calls.push(c);
-        }
-    }
-    let sites = calls
-        .iter()
-        .map(|(p, f, l)| {
-            format!(
-                "{} at {}:{l}",
-                p.as_deref().unwrap_or("an expression"),
-                file_name(*f)
-            )
-        })
-        .collect::<Vec<_>>()
-        .join(", ");
+    let names = distinct_names(passed);
+    let calls = distinct_calls(passed);
+    let sites = sites_text(&calls, files);
     out.motions[i]
         .issues
         .retain(|x| !x.starts_with(&format!("the work object '{param}' is a ")));
@@ -342,15 +311,52 @@ fn parameter_frame(
     });
 }
 
+/// What one call passes to a motion's parameter (the name, `None` for an expression) and the
+/// call's file index and line.
+type Passed = (Option<String>, usize, usize);
+
+/// The names the calls pass, each once (compared without case, the first spelling kept).
+fn distinct_names(passed: &[Passed]) -> Vec<Option<String>> {
+    let mut names: Vec<Option<String>> = Vec::new();
+    for (p, _, _) in passed {
+        let key = p.as_ref().map(|n| n.to_ascii_lowercase());
+        if !names
+            .iter()
+            .any(|n| n.as_ref().map(|x| x.to_ascii_lowercase()) == key)
+        {
+            names.push(p.clone());
+        }
+    }
+    names
+}
+
+/// Each call once, in the order the walk made them.
+fn distinct_calls(passed: &[Passed]) -> Vec<&Passed> {
+    let mut calls: Vec<&Passed> = Vec::new();
+    for c in passed {
+        if !calls.iter().any(|d| (d.1, d.2) == (c.1, c.2)) {
+            calls.push(c);
+        }
+    }
+    calls
+}
+
+/// The calls as messages name them: `wA at m.mod:9, an expression at m.mod:10`.
+fn sites_text(calls: &[&Passed], files: &[SourceFile]) -> String {
+    calls
+        .iter()
+        .map(|(p, f, l)| {
+            let file = files.get(*f).map_or("", |x| x.name.as_str());
+            format!("{} at {file}:{l}", p.as_deref().unwrap_or("an expression"))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The end point of motion `i`, a target parameter of its routine, from what the calls that
 /// reach it pass: the declared target when every call passes the same one (filled in with the
 /// other declared targets, [`fill_declared_targets`]); else the issue names each call.
-fn parameter_target(
-    i: usize,
-    passed: &[(Option<String>, usize, usize)],
-    files: &[SourceFile],
-    out: &mut Collected,
-) {
+fn parameter_target(i: usize, passed: &[Passed], files: &[SourceFile], out: &mut Collected) {
     let Some((_, ty)) = out.target_params.get(&i).cloned() else {
         return;
     };
@@ -361,13 +367,10 @@ fn parameter_target(
         return;
     };
     let issue = target_parameter_issue(text, &ty);
-    let mut names: Vec<Option<String>> = Vec::new();
-    for (p, _, _) in passed {
-        let key = p.as_ref().map(|n| n.to_ascii_lowercase());
-        if !names.contains(&key) {
-            names.push(key);
-        }
-    }
+    let names: Vec<Option<String>> = distinct_names(passed)
+        .into_iter()
+        .map(|n| n.map(|n| n.to_ascii_lowercase()))
+        .collect();
     let declared = |key: &str| match out.data.get(key) {
         Some(Data::Rob(_)) => ty == "robtarget",
         Some(Data::Joint(_)) => ty == "jointtarget",
@@ -384,18 +387,7 @@ fn parameter_target(
         });
         return;
     }
-    let file_name = |f: usize| files.get(f).map_or("", |x| x.name.as_str());
-    let mut sites: Vec<String> = Vec::new();
-    for (p, f, l) in passed {
-        let site = format!(
-            "{} at {}:{l}",
-            p.as_deref().unwrap_or("an expression"),
-            file_name(*f)
-        );
-        if !sites.contains(&site) {
-            sites.push(site);
-        }
-    }
+    let sites = sites_text(&distinct_calls(passed), files);
     let why = if names.len() > 1 {
         "the calls pass different targets"
     } else {
@@ -406,7 +398,7 @@ fn parameter_target(
         *x = format!(
             "the target '{text}' is a {ty} parameter of the routine and {why} ({}): the \
              target per call is not resolved",
-            sites.join(", ")
+            sites
         );
     }
 }
